@@ -1,0 +1,15 @@
+add_library(whirl_calibration
+  src/camera_model.cc
+  src/dataset.cc
+  src/pose.cc
+  src/synthetic_dataset.cc
+  src/tag_detector.cc
+  src/yaml_util.cc
+)
+add_library(whirl::calibration ALIAS whirl_calibration)
+target_include_directories(whirl_calibration PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(whirl_calibration
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag Ceres::ceres
+          yaml-cpp nlohmann_json::nlohmann_json)

@@ -1,0 +1,104 @@
+#include "yaml_util.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace whirl::calibration::internal {
+
+YAML::Node LoadYamlFile(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) {
+    throw std::invalid_argument(path.string() + ": file not found");
+  }
+  try {
+    YAML::Node root = YAML::LoadFile(path.string());
+    if (!root.IsMap()) throw std::invalid_argument(path.string() + ": not a YAML mapping");
+    return root;
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(path.string() + ": invalid YAML: " + e.what());
+  }
+}
+
+YAML::Node RequireNode(const YAML::Node& root, const std::string& key, const std::string& file) {
+  YAML::Node node = YAML::Clone(root);
+  std::stringstream parts(key);
+  std::string part;
+  while (std::getline(parts, part, '.')) {
+    if (!node.IsMap() || !node[part]) {
+      throw std::invalid_argument(file + ": missing field '" + key + "'");
+    }
+    node = node[part];
+  }
+  return node;
+}
+
+std::vector<double> RequireNumbers(const YAML::Node& root, const std::string& key,
+                                   const std::string& file, int count, bool under_data) {
+  const std::string full = under_data ? key + ".data" : key;
+  const YAML::Node node = RequireNode(root, full, file);
+  if (!node.IsSequence() || static_cast<int>(node.size()) != count) {
+    throw std::invalid_argument(file + ": field '" + full + "' must be a list of " +
+                                std::to_string(count) + " numbers");
+  }
+  std::vector<double> values;
+  for (const auto& item : node) {
+    double v = 0;
+    try {
+      v = item.as<double>();
+    } catch (const YAML::Exception&) {
+      throw std::invalid_argument(file + ": field '" + full + "' holds a value that is not a number");
+    }
+    if (!std::isfinite(v)) {
+      throw std::invalid_argument(file + ": field '" + full + "' holds a non-finite number");
+    }
+    values.push_back(v);
+  }
+  return values;
+}
+
+Pose RequirePose(const YAML::Node& root, const std::string& key, const std::string& file) {
+  const auto t = RequireNumbers(root, key + ".translation", file, 3);
+  const auto q = RequireNumbers(root, key + ".quaternion_xyzw", file, 4);
+  return MakePose(Eigen::Vector3d(t[0], t[1], t[2]), Eigen::Vector4d(q[0], q[1], q[2], q[3]),
+                  file + ": field '" + key + "'");
+}
+
+void EmitNumbers(YAML::Emitter& out, const std::string& key, const std::vector<double>& data) {
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (double v : data) out << v;
+  out << YAML::EndSeq;
+}
+
+void EmitMatrix(YAML::Emitter& out, const std::string& key, int rows, int cols,
+                const std::vector<double>& data) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "rows" << YAML::Value << rows;
+  out << YAML::Key << "cols" << YAML::Value << cols;
+  EmitNumbers(out, "data", data);
+  out << YAML::EndMap;
+}
+
+void EmitPose(YAML::Emitter& out, const std::string& key, const Pose& X) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  const Eigen::Vector3d t = X.translation();
+  const Eigen::Vector4d q = QuaternionXyzw(X);
+  EmitNumbers(out, "translation", {t.x(), t.y(), t.z()});
+  EmitNumbers(out, "quaternion_xyzw", {q[0], q[1], q[2], q[3]});
+  out << YAML::EndMap;
+}
+
+void WriteTextFile(const std::filesystem::path& path, const std::string& text) {
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error(path.string() + ": cannot open for writing");
+    f << text;
+    f.flush();
+    if (!f) throw std::runtime_error(path.string() + ": write failed");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace whirl::calibration::internal

@@ -1,0 +1,45 @@
+#pragma once
+// Private helpers for reading and writing the YAML files of design.md; every error names the file
+// and the field.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "whirl/calibration/pose.h"
+
+namespace whirl::calibration::internal {
+
+YAML::Node LoadYamlFile(const std::filesystem::path& path);
+
+/// The node at a dotted key ("stddev.translation_m"); throws naming the file and key if missing.
+YAML::Node RequireNode(const YAML::Node& root, const std::string& key, const std::string& file);
+
+template <typename T>
+T RequireScalar(const YAML::Node& root, const std::string& key, const std::string& file) {
+  const YAML::Node node = RequireNode(root, key, file);
+  try {
+    return node.as<T>();
+  } catch (const YAML::Exception&) {
+    throw std::invalid_argument(file + ": field '" + key + "' has a value of the wrong type");
+  }
+}
+
+/// A list of exactly `count` finite numbers at `key` (or at `key.data` when under_data).
+std::vector<double> RequireNumbers(const YAML::Node& root, const std::string& key,
+                                   const std::string& file, int count, bool under_data = false);
+
+/// {translation: [3], quaternion_xyzw: [4]} at `key`.
+Pose RequirePose(const YAML::Node& root, const std::string& key, const std::string& file);
+
+void EmitMatrix(YAML::Emitter& out, const std::string& key, int rows, int cols,
+                const std::vector<double>& data);
+void EmitNumbers(YAML::Emitter& out, const std::string& key, const std::vector<double>& data);
+void EmitPose(YAML::Emitter& out, const std::string& key, const Pose& X);
+
+/// Writes a file through a temporary and a rename, so a crash never leaves half a file.
+void WriteTextFile(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace whirl::calibration::internal

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package whirl needs (the list in shared/design.md, plus the build tools).
+# Idempotent: when everything is present it prints nothing and touches nothing.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config git
+  libbullet-dev libeigen3-dev libopencv-dev libpcl-dev libceres-dev libapriltag-dev
+  libgtest-dev libgmock-dev libbenchmark-dev liburdfdom-dev libassimp-dev libtorch-dev
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+((${#missing[@]})) || exit 0
+
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "install-deps: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
+  sudo="sudo"
+fi
+echo "install-deps: installing ${#missing[@]} Debian packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/tmp/whirl-apt.log 2>&1 || {
+  echo "install-deps: apt-get install failed; the last lines of /tmp/whirl-apt.log:" >&2
+  tail -n 20 /tmp/whirl-apt.log >&2
+  exit 1
+}
+echo "install-deps: done"
