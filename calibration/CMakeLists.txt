@@ -1,6 +1,8 @@
 add_library(whirl_calibration
   src/camera_model.cc
+  src/camera_to_base.cc
   src/dataset.cc
+  src/floor.cc
   src/pose.cc
   src/synthetic_dataset.cc
   src/tag_detector.cc
@@ -11,5 +13,5 @@ target_include_directories(whirl_calibration PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(whirl_calibration
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag Ceres::ceres
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag apriltag::apriltag-utils Ceres::ceres
           yaml-cpp nlohmann_json::nlohmann_json)

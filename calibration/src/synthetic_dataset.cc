@@ -202,7 +202,9 @@ bool SyntheticDatasetOptions::IsValid(std::string* why) const {
   if (poses < 3 || poses > 500) return fail("poses must be in 3..500");
   if (!(corner_noise_px >= 0 && corner_noise_px <= 10)) return fail("noise-px must be in 0..10");
   if (!(joint_noise_m >= 0 && joint_noise_m < 0.05)) return fail("joint noise must be in 0..0.05 m");
-  if (!(std::abs(depth_scale_error) < 0.1)) return fail("depth scale error must be below 10 %");
+  if (!(depth_scale_error_stddev >= 0 && depth_scale_error_stddev < 0.05)) {
+    return fail("depth scale error stddev must be in 0..0.05");
+  }
   if (!(tag_size_m > 0.01 && tag_size_m < 0.5)) return fail("tag size must be in 0.01..0.5 m");
   if (tag_id < 0 || tag_id >= TagFamilyCodeCount(family)) return fail("tag id not in family");
   if (!camera_shift_m.allFinite()) return fail("camera shift must be finite");
@@ -309,7 +311,7 @@ SyntheticDataset GenerateSyntheticDataset(const SyntheticDatasetOptions& options
                     0.0008 * U(cam_rng), 0.0008 * U(cam_rng), 0.09 + 0.03 * U(cam_rng)};
 
   // A tripod in front of and to the right of the robot, looking at the arm's workspace.
-  const Vector3d p_BC(1.45 + 0.25 * U(cam_rng), -0.85 + 0.3 * U(cam_rng), 1.3 + 0.2 * U(cam_rng));
+  const Vector3d p_BC(1.25 + 0.2 * U(cam_rng), -0.8 + 0.25 * U(cam_rng), 1.3 + 0.15 * U(cam_rng));
   const Vector3d target(-0.05 + 0.1 * U(cam_rng), -0.6 + 0.1 * U(cam_rng),
                         0.7 + 0.1 * U(cam_rng));
   ds.X_BC = LookAt(p_BC, target, 0.05 * U(cam_rng));
@@ -338,7 +340,7 @@ SyntheticDataset GenerateSyntheticDataset(const SyntheticDatasetOptions& options
   const std::vector<Vector2d> grid = NormalizedGrid(cam);
   const Pose X_CB = ds.X_BC.inverse();
   const auto corners_T = TagCornersInT(options.tag_size_m);
-  const double depth_scale = 1.0 + options.depth_scale_error;
+  const double depth_scale = 1.0 + options.depth_scale_error_stddev * N(cam_rng);
   const bool dex = options.motion == SyntheticMotion::kDexWrist;
 
   int attempts = 0;
@@ -348,8 +350,8 @@ SyntheticDataset GenerateSyntheticDataset(const SyntheticDatasetOptions& options
                                std::to_string(ds.frames.size()) + " poses with the tag in view");
     }
     StretchJoints q;
-    q.base_x = 0.15 * U(rng);
-    q.base_yaw = 0.25 * U(rng);
+    q.base_x = 0.25 * U(rng);
+    q.base_yaw = 0.5 * U(rng);
     q.lift = 0.7 + 0.35 * U(rng);
     q.arm = 0.25 + 0.25 * U(rng);
     q.wrist_yaw = 0.9 * U(rng);

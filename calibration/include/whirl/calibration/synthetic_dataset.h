@@ -42,8 +42,9 @@ struct SyntheticDatasetOptions {
   double mount_prior_stddev_rad = 0.035;
   /// 1σ error (m per joint) of the robot's reported joint positions (encoders, backlash).
   double joint_noise_m = 0.0;
-  /// Systematic relative depth-scale error of the depth camera (0.01 = 1 %), per dataset.
-  double depth_scale_error = 0.0;
+  /// 1σ of the depth camera's systematic relative scale error, drawn once per camera seed
+  /// (0.001 = 0.1 %, a D415 after Intel's tare calibration; see docs/calibration.md).
+  double depth_scale_error_stddev = 0.001;
   TagFamily family = TagFamily::kTag36h11;
   int tag_id = 0;
   double tag_size_m = 0.10;
