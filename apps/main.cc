@@ -1,1 +1,27 @@
-int main(){}
+// whirl: teach a Hello Robot Stretch a task from one human video, safely. One subcommand per use;
+// `whirl --help` and `whirl SUBCOMMAND --help` list them.
+
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "whirl: in-the-wild human imitating robot learning (WHIRL, Bahl et al., RSS 2022) for the "
+      "Hello Robot Stretch, with every sample screened in a digital twin before it moves the robot."};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  whirl::apps::AddCalibrateCommand(app, &exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "whirl: error: %s\n", e.what());
+    return 2;
+  }
+  return exit_code;
+}

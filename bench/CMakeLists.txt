@@ -1,1 +1,11 @@
+# Benchmarks: accuracy against OpenCV's hand-eye solvers, and AprilTag detection speed and corner
+# accuracy. Run from the build tree: bench/bench_hand_eye, bench/bench_tag_detection.
 
+add_executable(bench_hand_eye bench_hand_eye.cc)
+target_link_libraries(bench_hand_eye PRIVATE whirl::calibration opencv_core opencv_calib3d
+                                             CLI11::CLI11)
+
+add_executable(bench_tag_detection bench_tag_detection.cc)
+target_link_libraries(bench_tag_detection PRIVATE whirl::calibration opencv_core opencv_imgproc
+                                                  apriltag::apriltag apriltag::apriltag-utils
+                                                  benchmark::benchmark)

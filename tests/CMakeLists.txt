@@ -1,1 +1,20 @@
+include(GoogleTest)
 
+# One test binary per module; one source file per library source file.
+add_executable(calibration_tests
+  calibration/camera_model_test.cc
+  calibration/camera_to_base_test.cc
+  calibration/dataset_test.cc
+  calibration/floor_test.cc
+  calibration/pose_test.cc
+  calibration/synthetic_dataset_test.cc
+  calibration/tag_detector_test.cc
+)
+target_link_libraries(calibration_tests PRIVATE whirl::calibration GTest::gtest_main
+                                                opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
+gtest_discover_tests(calibration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+# End-to-end tests of the command line.
+add_test(NAME cli.calibrate
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/calibrate_cli_test.sh $<TARGET_FILE:whirl>)
+set_tests_properties(cli.calibrate PROPERTIES TIMEOUT 600)

@@ -518,27 +518,48 @@ CalibrationResult SolveCameraToBase(const CameraModel& camera, const TagConfig& 
       push(16, 5, 0.02);  // distortion
     }
   }
+  // In scaled units (1 = the refusal limit) the covariance of X_BC must stay below 1 in every
+  // direction. A direction the data do not constrain at all (a zero eigenvalue of the information
+  // matrix that moves X_BC) is unbounded; otherwise the marginal covariance of X_BC decides, and
+  // the unknowns' correlated motion along its worst direction is what the message names.
   const Eigen::MatrixXd H_scaled = scale.asDiagonal() * solved.H * scale.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(H_scaled);
+  const double lambda_max = std::max(es.eigenvalues().maxCoeff(), 1e-300);
+  Eigen::MatrixXd cov_scaled = Eigen::MatrixXd::Zero(m, m);
+  std::optional<Eigen::VectorXd> weak_direction;
+  double weak_sigma = std::numeric_limits<double>::infinity();
   for (int e = 0; e < m; ++e) {
     const double lambda = es.eigenvalues()[e];
-    if (lambda >= 1.0) continue;
-    Eigen::VectorXd v = es.eigenvectors().col(e);
-    const double bc_part = v.head<6>().norm();
-    if (bc_part < 0.2) continue;
+    const Eigen::VectorXd v = es.eigenvectors().col(e);
+    if (lambda < 1e-10 * lambda_max) {
+      if (v.head<6>().norm() > 0.01 && !weak_direction) weak_direction = v;
+      continue;
+    }
+    cov_scaled += v * v.transpose() / lambda;
+  }
+  if (!weak_direction) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> marginal(cov_scaled.topLeftCorner(6, 6));
+    const double mu = marginal.eigenvalues()[5];
+    if (mu > 1.0) {
+      const Eigen::VectorXd u = marginal.eigenvectors().col(5);
+      weak_direction = cov_scaled.leftCols(6) * u / std::sqrt(mu);
+      weak_sigma = std::sqrt(mu);
+    }
+  }
+  if (weak_direction) {
     std::ostringstream msg;
-    msg.precision(2);
-    msg << "degenerate motion: the data leave X_BC undetermined along one combination of the "
+    msg << std::fixed << std::setprecision(2)
+        << "degenerate motion: the data leave X_BC undetermined along one combination of the "
            "unknowns (1σ ";
-    if (lambda < 1e-10) {
+    if (std::isinf(weak_sigma)) {
       msg << "unbounded";
     } else {
-      msg << std::fixed << 1.0 / std::sqrt(lambda) << "x the limit of " << options.max_stddev_m * 1e3
-          << " mm / " << options.max_stddev_rad * 180 / M_PI << " deg";
+      msg << weak_sigma << "x the limit of " << options.max_stddev_m * 1e3 << " mm / "
+          << options.max_stddev_rad * 180 / M_PI << " deg";
     }
     msg << "):";
-    // Express in physical units (m, rad), normalised.
-    Eigen::VectorXd physical = scale.asDiagonal() * v;
+    // In physical units (m, rad), normalised.
+    Eigen::VectorXd physical = scale.asDiagonal() * (*weak_direction);
     physical /= physical.norm();
     for (int j = 0; j < m; ++j) {
       if (std::abs(physical[j]) >= 0.25) {
@@ -547,18 +568,19 @@ CalibrationResult SolveCameraToBase(const CameraModel& camera, const TagConfig& 
       }
     }
     if (const auto axis = CommonRotationAxis(observations)) {
-      msg << "\nEvery pose rotates the tag's mount link about the same axis (B [" << std::fixed
-          << std::setprecision(2) << axis->x() << ", " << axis->y() << ", " << axis->z()
+      msg << "\nEvery pose rotates the tag's mount link about the same axis (B [" << axis->x()
+          << ", " << axis->y() << ", " << axis->z()
           << "]), so translation along that axis trades between X_BC and X_MT.";
     }
     msg << "\nTo determine it, add any of: poses with wrist pitch and roll (dex wrist); depth "
            "frames that see the floor (a \"depth\" entry per sample in samples.jsonl); a measured "
-           "mount offset (X_MT_prior with stddev_m and stddev_rad in tag.yaml).";
+           "mount offset (X_MT_prior with stddev_m and stddev_rad in tag.yaml); or more poses "
+           "spread over the lift, arm and base range.";
     throw DegenerateMotionError(msg.str());
   }
 
   // ---- Report ----
-  const Eigen::MatrixXd covariance = solved.H.inverse();
+  const Eigen::MatrixXd covariance = scale.asDiagonal() * cov_scaled * scale.asDiagonal();
   CalibrationResult result;
   result.X_BC = X_BC;
   result.X_MT = X_MT;

@@ -120,6 +120,10 @@ CalibrationDataset LoadCalibrationDataset(const std::filesystem::path& folder) {
     try {
       j = nlohmann::json::parse(text);
     } catch (const nlohmann::json::parse_error& e) {
+      if (text.find("NaN") != std::string::npos || text.find("Infinity") != std::string::npos) {
+        throw std::invalid_argument(where + ": holds NaN or Infinity, which is neither valid JSON "
+                                    "nor a usable pose");
+      }
       throw std::invalid_argument(where + ": invalid JSON (" + std::string(e.what()) + ")");
     }
     if (!j.is_object()) throw std::invalid_argument(where + ": not a JSON object");

@@ -446,8 +446,8 @@ SyntheticDataset GenerateSyntheticDataset(const SyntheticDatasetOptions& options
     const double blur = 0.5 + 0.35 * U(rng);
     cv::GaussianBlur(f, f, cv::Size(0, 0), blur);
     cv::Mat noise(f.size(), CV_32F);
-    cv::randn(noise, 0.0, 2.0);
-    (void)rng();  // keep the stream advancing per frame
+    cv::RNG noise_rng(rng());  // seeded from the dataset's stream, never OpenCV's global one
+    noise_rng.fill(noise, cv::RNG::NORMAL, 0.0, 2.0);
     f = f * gain + offset + noise;
     cv::Mat g8;
     f.convertTo(g8, CV_8U);
@@ -492,6 +492,19 @@ void WriteSyntheticDataset(const SyntheticDataset& ds, const std::filesystem::pa
   out << YAML::Comment("Ground truth of a synthetic dataset written by `whirl calibrate synth`");
   internal::EmitPose(out, "X_BC", ds.X_BC);
   internal::EmitPose(out, "X_MT", ds.X_MT);
+  out << YAML::Key << "frames" << YAML::Value << YAML::BeginSeq;
+  for (const SyntheticFrame& fr : ds.frames) {
+    out << YAML::BeginMap;
+    internal::EmitPose(out, "X_BM_true", fr.X_BM_true);
+    std::vector<double> corners;
+    for (const auto& c : fr.corners_px) {
+      corners.push_back(c.x());
+      corners.push_back(c.y());
+    }
+    internal::EmitNumbers(out, "corners_px", corners);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
   out << YAML::EndMap;
   internal::WriteTextFile(folder / "ground_truth.yaml", std::string(out.c_str()) + "\n");
 }

@@ -1,0 +1,435 @@
+// `whirl calibrate solve|check|detect|synth`: calibrating the external camera to the robot base.
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "commands.h"
+#include "plot.h"
+#include "whirl/calibration/camera_to_base.h"
+#include "whirl/calibration/dataset.h"
+#include "whirl/calibration/synthetic_dataset.h"
+#include "whirl/calibration/tag_detector.h"
+
+namespace whirl::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace whirl::calibration;
+
+constexpr double kDeg = 180.0 / M_PI;
+
+Eigen::Vector3d RollPitchYawDeg(const Eigen::Matrix3d& R) {
+  // R = Rz(yaw) Ry(pitch) Rx(roll).
+  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(R(2, 1), R(2, 2));
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  return Eigen::Vector3d(roll, pitch, yaw) * kDeg;
+}
+
+void PrintPose(const char* name, const Pose& X) {
+  const Eigen::Vector3d t = X.translation();
+  const Eigen::Vector4d q = QuaternionXyzw(X);
+  const Eigen::Vector3d rpy = RollPitchYawDeg(X.linear());
+  std::printf("%s translation [%.4f, %.4f, %.4f] m, quaternion_xyzw [%.5f, %.5f, %.5f, %.5f]\n",
+              name, t.x(), t.y(), t.z(), q[0], q[1], q[2], q[3]);
+  std::printf("%*s roll/pitch/yaw [%.3f, %.3f, %.3f] deg\n", static_cast<int>(std::strlen(name)),
+              "", rpy.x(), rpy.y(), rpy.z());
+}
+
+TagDetectorOptions DetectorOptions(TagFamily family, double decimate, int threads) {
+  TagDetectorOptions o;
+  o.family = family;
+  o.decimate = decimate;
+  o.threads = threads;
+  return o;
+}
+
+void DrawOverlay(const CalibrationDataset& ds, const CalibrationResult& result, size_t frame,
+                 const fs::path& path) {
+  const FrameReport& rep = result.frames[frame];
+  cv::Mat image = cv::imread(ds.samples[rep.sample_index].image.string(), cv::IMREAD_COLOR);
+  if (image.empty()) return;
+  const cv::Scalar green(60, 200, 60), red(40, 40, 230), yellow(0, 210, 230);
+  for (const CornerResidual& r : result.residuals) {
+    if (r.frame != static_cast<int>(frame)) continue;
+    const cv::Point2d o(r.observed_px.x(), r.observed_px.y());
+    cv::circle(image, o, 5, green, 1, cv::LINE_AA);
+    if (r.predicted_px.allFinite()) {
+      const cv::Point2d p(r.predicted_px.x(), r.predicted_px.y());
+      cv::drawMarker(image, p, rep.used ? red : yellow, cv::MARKER_CROSS, 9, 1, cv::LINE_AA);
+      // The residual, magnified 10x so that sub-pixel errors show.
+      cv::line(image, o, o + 10.0 * (p - o), rep.used ? red : yellow, 1, cv::LINE_AA);
+    }
+  }
+  char text[160];
+  if (rep.used) {
+    std::snprintf(text, sizeof(text), "%s  used  RMS %.2f px%s", rep.image.c_str(), rep.rms_px,
+                  rep.floor_used ? "  floor seen" : "");
+  } else {
+    std::snprintf(text, sizeof(text), "%s  REJECTED", rep.image.c_str());
+  }
+  cv::rectangle(image, {0, 0}, {image.cols, rep.used ? 24 : 44}, cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::putText(image, text, {6, 17}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+  if (!rep.used) {
+    cv::putText(image, rep.reason.substr(0, 90), {6, 37}, cv::FONT_HERSHEY_SIMPLEX, 0.4, red, 1,
+                cv::LINE_AA);
+  }
+  cv::putText(image, "o detected   + reprojected   line: residual x10", {6, image.rows - 8},
+              cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  WritePng(path.string(), image);
+}
+
+void DrawResidualPlot(const CalibrationResult& result, double outlier_px, const fs::path& path) {
+  cv::Mat canvas(420, 960, CV_8UC3, cv::Scalar(255, 255, 255));
+  Chart scatter;
+  scatter.title = "Corner residuals (reprojected - detected)";
+  scatter.x_label = "du (px)";
+  scatter.y_label = "dv (px)";
+  double extent = std::max(1.0, 4.0 * result.rms_reprojection_px);
+  scatter.x_min = scatter.y_min = -extent;
+  scatter.x_max = scatter.y_max = extent;
+  Series used{{}, {}, cv::Scalar(200, 90, 30), "used frames"};
+  Series rejected{{}, {}, cv::Scalar(40, 40, 220), "rejected frames"};
+  for (const CornerResidual& r : result.residuals) {
+    if (!r.predicted_px.allFinite()) continue;
+    const Eigen::Vector2d d = r.predicted_px - r.observed_px;
+    Series& s = result.frames[r.frame].used ? used : rejected;
+    s.x.push_back(d.x());
+    s.y.push_back(-d.y());
+  }
+  scatter.series = {used, rejected};
+  scatter.Draw(canvas, cv::Rect(0, 0, 420, 420));
+
+  Chart bars;
+  bars.title = "RMS reprojection error per frame";
+  bars.x_label = "frame (samples.jsonl order)";
+  bars.y_label = "RMS (px)";
+  Series ok{{}, {}, cv::Scalar(200, 90, 30), "used", Series::Kind::kBars};
+  Series bad{{}, {}, cv::Scalar(40, 40, 220), "rejected", Series::Kind::kBars};
+  double top = outlier_px * 1.2;
+  for (const FrameReport& f : result.frames) {
+    if (!std::isfinite(f.rms_px)) continue;
+    (f.used ? ok : bad).x.push_back(f.sample_index);
+    (f.used ? ok : bad).y.push_back(f.rms_px);
+    top = std::max(top, std::min(f.rms_px * 1.1, 20.0));
+  }
+  bars.series = {ok, bad};
+  bars.x_min = -1;
+  bars.x_max = static_cast<double>(result.frames.size());
+  bars.y_min = 0;
+  bars.y_max = top;
+  bars.rules.push_back({outlier_px, cv::Scalar(40, 40, 220), "outlier limit"});
+  bars.Draw(canvas, cv::Rect(420, 0, 540, 420));
+  WritePng(path.string(), canvas);
+}
+
+void RunSolve(const fs::path& dataset_dir, const fs::path& out, const SolverOptions& options,
+              double decimate, bool pictures) {
+  const CalibrationDataset ds = LoadCalibrationDataset(dataset_dir);
+  TagDetector detector(DetectorOptions(ds.tag.family, decimate, 1));
+  std::vector<FrameReport> rejected;
+  std::vector<FrameObservation> observations;
+  // Detect frame by frame to show progress.
+  for (size_t i = 0; i < ds.samples.size(); ++i) {
+    CalibrationDataset one = ds;
+    one.samples = {ds.samples[i]};
+    std::vector<FrameReport> rej;
+    auto obs = ExtractObservations(one, detector, &rej);
+    for (auto& o : obs) {
+      o.sample_index = static_cast<int>(i);
+      observations.push_back(std::move(o));
+    }
+    for (auto& r : rej) {
+      r.sample_index = static_cast<int>(i);
+      rejected.push_back(std::move(r));
+    }
+    std::fprintf(stderr, "\rdetecting tags: %zu/%zu", i + 1, ds.samples.size());
+  }
+  std::fprintf(stderr, "\n");
+  const CalibrationResult r = SolveCameraToBase(ds.camera, ds.tag, observations, rejected, options);
+  SaveCalibrationYaml(r, out);
+
+  std::printf("Calibration of %s (%zu samples)\n", dataset_dir.string().c_str(), ds.samples.size());
+  std::printf("frames used %d, rejected %d\n", r.frames_used, r.frames_rejected);
+  for (const FrameReport& f : r.frames) {
+    if (!f.used) std::printf("  rejected %s: %s\n", f.image.c_str(), f.reason.c_str());
+  }
+  std::printf("RMS reprojection error %.3f px (corner noise estimate %.3f px per axis)\n",
+              r.rms_reprojection_px, r.corner_sigma_px);
+  if (r.floor_points > 0) {
+    std::printf("floor: seen in %d frames, %d points, RMS %.1f mm from z = 0\n",
+                static_cast<int>(std::count_if(r.frames.begin(), r.frames.end(),
+                                               [](const FrameReport& f) { return f.floor_used; })),
+                r.floor_points, r.floor_rms_m * 1e3);
+  } else {
+    std::printf("floor: not used (no depth frames, or no floor found in them)\n");
+  }
+  PrintPose("X_BC", r.X_BC);
+  std::printf("X_BC 1σ translation [%.2f, %.2f, %.2f] mm, rotation [%.3f, %.3f, %.3f] deg (about B x, y, z)\n",
+              r.stddev_translation_m.x() * 1e3, r.stddev_translation_m.y() * 1e3,
+              r.stddev_translation_m.z() * 1e3, r.stddev_rotation_rad.x() * kDeg,
+              r.stddev_rotation_rad.y() * kDeg, r.stddev_rotation_rad.z() * kDeg);
+  PrintPose("X_MT", r.X_MT);
+  std::printf("wrote %s\n", out.string().c_str());
+  if (!pictures) return;
+  const fs::path stem = out.parent_path() / out.stem();
+  const fs::path overlay_dir = stem.string() + "_overlays";
+  fs::create_directories(overlay_dir);
+  for (size_t f = 0; f < r.frames.size(); ++f) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "frame_%03d.png", r.frames[f].sample_index);
+    DrawOverlay(ds, r, f, overlay_dir / name);
+  }
+  const fs::path plot = stem.string() + "_residuals.png";
+  DrawResidualPlot(r, options.outlier_frame_rms_px, plot);
+  std::printf("wrote %s/ (per-frame overlays) and %s\n", overlay_dir.string().c_str(),
+              plot.string().c_str());
+}
+
+int RunCheck(const fs::path& calibration_path, const fs::path& dataset_dir, double max_mm,
+             double max_deg, double decimate) {
+  const StoredCalibration cal = LoadCalibrationYaml(calibration_path);
+  const CalibrationDataset ds = LoadCalibrationDataset(dataset_dir);
+  TagDetector detector(DetectorOptions(ds.tag.family, decimate, 1));
+  std::vector<FrameReport> rejected;
+  std::vector<FrameObservation> obs = ExtractObservations(ds, detector, &rejected);
+  SolverOptions options;
+  options.initial_X_BC = cal.X_BC;
+  options.initial_X_MT = cal.X_MT;
+  options.fix_X_MT = true;
+  options.min_frames = 3;
+  // The stored intrinsics are the calibrated ones.
+  const CalibrationResult now = SolveCameraToBase(cal.camera, ds.tag, obs, rejected, options);
+  // RMS with the stored calibration, on the frames the re-estimate kept.
+  const auto corners_T = TagCornersInT(ds.tag.size_m);
+  double sum = 0;
+  int count = 0;
+  for (const auto& o : obs) {
+    for (int k = 0; k < 4; ++k) {
+      const auto uv = cal.camera.Project(cal.X_BC.inverse() * o.X_BM * cal.X_MT * corners_T[k]);
+      if (uv) {
+        sum += (*uv - o.corners_px[k]).squaredNorm();
+        ++count;
+      }
+    }
+  }
+  const double rms_stored = count ? std::sqrt(sum / count) : NAN;
+  const Eigen::Vector3d dt = now.X_BC.translation() - cal.X_BC.translation();
+  const double dr = RotationAngleBetween(now.X_BC.linear(), cal.X_BC.linear());
+  std::printf("Check of %s on %s: %d frames used, %d rejected\n", calibration_path.string().c_str(),
+              dataset_dir.string().c_str(), now.frames_used, now.frames_rejected);
+  std::printf("RMS reprojection with the stored calibration %.3f px (at calibration %.3f px); "
+              "re-estimated %.3f px\n",
+              rms_stored, cal.rms_reprojection_px, now.rms_reprojection_px);
+  std::printf("camera moved by [%.2f, %.2f, %.2f] mm (|%.2f| mm, 1σ of this estimate %.2f mm) and "
+              "%.3f deg (limits %.1f mm, %.2f deg)\n",
+              dt.x() * 1e3, dt.y() * 1e3, dt.z() * 1e3, dt.norm() * 1e3,
+              now.stddev_translation_m.norm() * 1e3, dr * kDeg, max_mm, max_deg);
+  const double sigma_mm = now.stddev_translation_m.norm() * 1e3;
+  const double sigma_deg = now.stddev_rotation_rad.norm() * kDeg;
+  if (dt.norm() * 1e3 > max_mm || dr * kDeg > max_deg) {
+    std::printf("FAILED: the camera has moved since %s; calibrate again (whirl calibrate solve)\n",
+                calibration_path.string().c_str());
+    return 1;
+  }
+  if (2.0 * sigma_mm > max_mm || 2.0 * sigma_deg > max_deg) {
+    std::printf("INCONCLUSIVE: these frames measure the camera to %.1f mm / %.2f deg (2σ), not "
+                "finer than the limits; record more poses spread over the workspace\n",
+                2.0 * sigma_mm, 2.0 * sigma_deg);
+    return 1;
+  }
+  std::printf("OK: the calibration still holds\n");
+  return 0;
+}
+
+void RunDetect(const fs::path& camera_path, const std::string& family, double tag_size,
+               double decimate, const std::vector<std::string>& images) {
+  const CameraModel camera = LoadCameraYaml(camera_path);
+  TagDetector detector(DetectorOptions(ParseTagFamily(family), decimate, 1));
+  for (const std::string& path : images) {
+    const cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+    if (image.empty()) throw std::invalid_argument(path + ": cannot read an image");
+    for (const TagDetection& d : detector.Detect(image)) {
+      nlohmann::json j;
+      j["image"] = path;
+      j["id"] = d.id;
+      j["corners_px"] = nlohmann::json::array();
+      for (const auto& c : d.corners_px) j["corners_px"].push_back({c.x(), c.y()});
+      if (tag_size > 0) {
+        const TagPoseEstimate est = EstimateTagPose(camera, d, tag_size);
+        const Eigen::Vector3d t = est.X_CT.translation();
+        const Eigen::Vector4d q = QuaternionXyzw(est.X_CT);
+        j["X_CT"] = {{"translation", {t.x(), t.y(), t.z()}},
+                     {"quaternion_xyzw", {q[0], q[1], q[2], q[3]}},
+                     {"rms_px", est.rms_px},
+                     {"ambiguous", est.ambiguous}};
+      }
+      std::cout << j.dump() << "\n";
+    }
+  }
+}
+
+Eigen::Vector3d ParseTriple(const std::string& text, const char* what) {
+  Eigen::Vector3d v;
+  char comma1 = 0, comma2 = 0;
+  std::istringstream in(text);
+  if (!(in >> v.x() >> comma1 >> v.y() >> comma2 >> v.z()) || comma1 != ',' || comma2 != ',') {
+    throw std::invalid_argument(std::string(what) + ": expected three numbers like 10,0,-5; got '" +
+                                text + "'");
+  }
+  return v;
+}
+
+}  // namespace
+
+void AddCalibrateCommand(CLI::App& app, int* exit_code) {
+  CLI::App* cal = app.add_subcommand(
+      "calibrate", "Calibrate the external RGB-D camera to the robot base (AprilTag on the gripper)");
+  cal->require_subcommand(1);
+
+  // ---- solve ----
+  {
+    CLI::App* cmd = cal->add_subcommand(
+        "solve", "Estimate X_BC (camera in base) and X_MT (tag on its mount link) from a dataset");
+    auto dataset = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    auto options = std::make_shared<SolverOptions>();
+    auto decimate = std::make_shared<double>(1.0);
+    auto no_pictures = std::make_shared<bool>(false);
+    auto no_floor = std::make_shared<bool>(false);
+    auto max_mm = std::make_shared<double>(options->max_stddev_m * 1e3);
+    auto max_deg = std::make_shared<double>(options->max_stddev_rad * kDeg);
+    cmd->add_option("--dataset", *dataset, "Dataset folder (camera.yaml, tag.yaml, samples.jsonl)")
+        ->required()
+        ->check(CLI::ExistingDirectory);
+    cmd->add_option("--out", *out, "Where to write calibration.yaml")->required();
+    cmd->add_flag("--refine-intrinsics", options->refine_intrinsics,
+                  "Refine fx, fy, cx, cy and the distortion too");
+    cmd->add_flag("--no-floor", *no_floor, "Ignore the depth frames' floor");
+    cmd->add_flag("--no-pictures", *no_pictures, "Skip the overlay and residual PNGs");
+    cmd->add_option("--outlier-px", options->outlier_frame_rms_px,
+                    "Frames whose corner RMS exceeds this (and 4x the median) are rejected")
+        ->capture_default_str();
+    cmd->add_option("--max-stddev-mm", *max_mm,
+                    "Refuse when any direction is worse determined than this (mm)")
+        ->capture_default_str();
+    cmd->add_option("--max-stddev-deg", *max_deg,
+                    "Refuse when any rotation is worse determined than this (deg)")
+        ->capture_default_str();
+    cmd->add_option("--decimate", *decimate, "apriltag quad_decimate")->capture_default_str();
+    cmd->callback([=] {
+      SolverOptions o = *options;
+      o.use_floor = !*no_floor;
+      o.max_stddev_m = *max_mm / 1e3;
+      o.max_stddev_rad = *max_deg / kDeg;
+      RunSolve(*dataset, *out, o, *decimate, !*no_pictures);
+      *exit_code = 0;
+    });
+  }
+  // ---- check ----
+  {
+    CLI::App* cmd = cal->add_subcommand(
+        "check", "Re-check a calibration on new frames; exits 1 when the camera has moved");
+    auto calibration = std::make_shared<std::string>();
+    auto dataset = std::make_shared<std::string>();
+    auto max_mm = std::make_shared<double>(5.0);
+    auto max_deg = std::make_shared<double>(0.3);
+    auto decimate = std::make_shared<double>(1.0);
+    cmd->add_option("--calibration", *calibration, "calibration.yaml from `calibrate solve`")
+        ->required()
+        ->check(CLI::ExistingFile);
+    cmd->add_option("--dataset", *dataset, "New frames (a dataset folder)")
+        ->required()
+        ->check(CLI::ExistingDirectory);
+    cmd->add_option("--max-translation-mm", *max_mm, "Largest tolerated camera shift")
+        ->capture_default_str();
+    cmd->add_option("--max-rotation-deg", *max_deg, "Largest tolerated camera rotation")
+        ->capture_default_str();
+    cmd->add_option("--decimate", *decimate, "apriltag quad_decimate")->capture_default_str();
+    cmd->callback([=] { *exit_code = RunCheck(*calibration, *dataset, *max_mm, *max_deg, *decimate); });
+  }
+  // ---- detect ----
+  {
+    CLI::App* cmd = cal->add_subcommand(
+        "detect", "Detect AprilTags; one JSON line per tag: image, id, corners_px, X_CT");
+    auto camera = std::make_shared<std::string>();
+    auto family = std::make_shared<std::string>("tag36h11");
+    auto size = std::make_shared<double>(0.0);
+    auto decimate = std::make_shared<double>(1.0);
+    auto images = std::make_shared<std::vector<std::string>>();
+    cmd->add_option("--camera", *camera, "camera.yaml (ROS camera_info)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    cmd->add_option("--family", *family, "tag36h11 or tagStandard41h12")->capture_default_str();
+    cmd->add_option("--tag-size", *size, "Edge of the black square (m); gives X_CT");
+    cmd->add_option("--decimate", *decimate, "apriltag quad_decimate")->capture_default_str();
+    cmd->add_option("images", *images, "Image files")->required();
+    cmd->callback([=] {
+      RunDetect(*camera, *family, *size, *decimate, *images);
+      *exit_code = 0;
+    });
+  }
+  // ---- synth ----
+  {
+    CLI::App* cmd = cal->add_subcommand(
+        "synth", "Write a synthetic dataset with ground truth (D415-like camera, Stretch-like poses)");
+    auto out = std::make_shared<std::string>();
+    auto o = std::make_shared<SyntheticDatasetOptions>();
+    auto camera_seed = std::make_shared<std::int64_t>(-1);
+    auto seed = std::make_shared<std::int64_t>(0);
+    auto motion = std::make_shared<std::string>("dex");
+    auto no_depth = std::make_shared<bool>(false);
+    auto joint_noise_mm = std::make_shared<double>(0.0);
+    auto shift = std::make_shared<std::string>("0,0,0");
+    auto family = std::make_shared<std::string>("tag36h11");
+    cmd->add_option("--out", *out, "Dataset folder to write")->required();
+    cmd->add_option("--seed", *seed, "Seed of the poses and the noise")->capture_default_str();
+    cmd->add_option("--camera-seed", *camera_seed,
+                    "Seed of the camera placement, intrinsics and tag mount (default: --seed)");
+    cmd->add_option("--noise-px", o->corner_noise_px, "1σ corner noise (px)")->capture_default_str();
+    cmd->add_option("--poses", o->poses, "Number of robot poses")->capture_default_str();
+    cmd->add_option("--motion", *motion,
+                    "dex: lift, arm, base, wrist yaw, pitch, roll; yaw: no wrist pitch or roll")
+        ->check(CLI::IsMember({"dex", "yaw"}))
+        ->capture_default_str();
+    cmd->add_flag("--no-depth", *no_depth, "Write no depth frames");
+    cmd->add_flag("--mount-prior", o->mount_prior, "Write the nominal mount offset as X_MT_prior");
+    cmd->add_option("--joint-noise-mm", *joint_noise_mm,
+                    "1σ error of the robot's reported joints (mm; rad scaled by 0.25 m)")
+        ->capture_default_str();
+    cmd->add_option("--depth-scale-error", o->depth_scale_error_stddev,
+                    "1σ of the depth camera's systematic scale error (0.001 = 0.1 %)")
+        ->capture_default_str();
+    cmd->add_option("--shift-camera-mm", *shift, "Move the camera by dx,dy,dz in B (mm)")
+        ->capture_default_str();
+    cmd->add_option("--family", *family, "tag36h11 or tagStandard41h12")->capture_default_str();
+    cmd->add_option("--tag-size", o->tag_size_m, "Edge of the black square (m)")->capture_default_str();
+    cmd->callback([=] {
+      SyntheticDatasetOptions opt = *o;
+      if (*seed < 0) throw std::invalid_argument("--seed must be >= 0");
+      opt.seed = static_cast<std::uint64_t>(*seed);
+      opt.camera_seed = *camera_seed >= 0 ? static_cast<std::uint64_t>(*camera_seed) : opt.seed;
+      opt.motion = *motion == "dex" ? SyntheticMotion::kDexWrist : SyntheticMotion::kYawOnly;
+      opt.depth = !*no_depth;
+      opt.joint_noise_m = *joint_noise_mm / 1e3;
+      opt.camera_shift_m = ParseTriple(*shift, "--shift-camera-mm") / 1e3;
+      opt.family = ParseTagFamily(*family);
+      std::fprintf(stderr, "rendering %d frames...\n", opt.poses);
+      const SyntheticDataset ds = GenerateSyntheticDataset(opt);
+      WriteSyntheticDataset(ds, *out);
+      PrintPose("true X_BC", ds.X_BC);
+      std::printf("wrote %zu frames to %s (ground truth in ground_truth.yaml)\n", ds.frames.size(),
+                  out->c_str());
+      *exit_code = 0;
+    });
+  }
+}
+
+}  // namespace whirl::apps

@@ -1,0 +1,11 @@
+#pragma once
+// The `whirl` subcommands. Each Add* registers a subcommand whose callback does the work and sets
+// *exit_code (0 success, 1 a check that failed, 2 bad input is reported by main's handler).
+
+#include <CLI/CLI.hpp>
+
+namespace whirl::apps {
+
+void AddCalibrateCommand(CLI::App& app, int* exit_code);
+
+}  // namespace whirl::apps

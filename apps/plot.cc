@@ -1,0 +1,104 @@
+#include "plot.h"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace whirl::apps {
+namespace {
+
+std::string Format(double v) {
+  char buf[32];
+  if (std::abs(v) < 1e-12) v = 0.0;
+  if (std::abs(v) >= 100 || v == std::floor(v)) {
+    std::snprintf(buf, sizeof(buf), "%.0f", v);
+  } else {
+    std::snprintf(buf, sizeof(buf), "%.2g", v);
+  }
+  return buf;
+}
+
+double NiceStep(double range) {
+  const double raw = range / 5.0;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0}) {
+    if (raw <= m * mag) return m * mag;
+  }
+  return 10 * mag;
+}
+
+}  // namespace
+
+void Chart::Draw(cv::Mat& canvas, const cv::Rect& area) const {
+  const cv::Scalar black(30, 30, 30), grey(215, 215, 215);
+  const int left = area.x + 60, right = area.x + area.width - 15;
+  const int top = area.y + 44, bottom = area.y + area.height - 45;
+  const double xr = x_max - x_min > 0 ? x_max - x_min : 1.0;
+  const double yr = y_max - y_min > 0 ? y_max - y_min : 1.0;
+  auto px = [&](double x, double y) {
+    return cv::Point(static_cast<int>(left + (x - x_min) / xr * (right - left)),
+                     static_cast<int>(bottom - (y - y_min) / yr * (bottom - top)));
+  };
+  const auto font = cv::FONT_HERSHEY_SIMPLEX;
+  cv::putText(canvas, title, {left, area.y + 20}, font, 0.5, black, 1, cv::LINE_AA);
+  // Grid and ticks.
+  const double xs = NiceStep(xr), ys = NiceStep(yr);
+  for (double x = std::ceil(x_min / xs) * xs; x <= x_max + 1e-9; x += xs) {
+    cv::line(canvas, px(x, y_min), px(x, y_max), grey, 1);
+    cv::putText(canvas, Format(x), px(x, y_min) + cv::Point(-8, 16), font, 0.38, black, 1, cv::LINE_AA);
+  }
+  for (double y = std::ceil(y_min / ys) * ys; y <= y_max + 1e-9; y += ys) {
+    cv::line(canvas, px(x_min, y), px(x_max, y), grey, 1);
+    cv::putText(canvas, Format(y), px(x_min, y) + cv::Point(-45, 4), font, 0.38, black, 1, cv::LINE_AA);
+  }
+  cv::rectangle(canvas, {left, top}, {right, bottom}, black, 1);
+  cv::putText(canvas, x_label, {(left + right) / 2 - 40, bottom + 36}, font, 0.42, black, 1, cv::LINE_AA);
+  cv::putText(canvas, y_label, {area.x + 4, top - 6}, font, 0.42, black, 1, cv::LINE_AA);
+  for (const Rule& r : rules) {
+    cv::line(canvas, px(x_min, r.y), px(x_max, r.y), r.colour, 1, cv::LINE_AA);
+    cv::putText(canvas, r.label, px(x_min, r.y) + cv::Point(4, -4), font, 0.38, r.colour, 1, cv::LINE_AA);
+  }
+  const cv::Rect clip(left, top, right - left + 1, bottom - top + 1);
+  int legend_y = top + 14;
+  for (const Series& s : series) {
+    for (size_t i = 0; i < s.x.size(); ++i) {
+      const cv::Point p = px(s.x[i], s.y[i]);
+      switch (s.kind) {
+        case Series::Kind::kPoints:
+          if (clip.contains(p)) cv::circle(canvas, p, 2, s.colour, cv::FILLED, cv::LINE_AA);
+          break;
+        case Series::Kind::kLine:
+          if (i > 0) cv::line(canvas, px(s.x[i - 1], s.y[i - 1]), p, s.colour, 2, cv::LINE_AA);
+          cv::circle(canvas, p, 3, s.colour, cv::FILLED, cv::LINE_AA);
+          break;
+        case Series::Kind::kBars: {
+          const double half = 0.35;
+          cv::Point a = px(s.x[i] - half, std::max(y_min, 0.0));
+          cv::Point b = px(s.x[i] + half, std::min(s.y[i], y_max));
+          cv::rectangle(canvas, a, b, s.colour, cv::FILLED);
+          break;
+        }
+      }
+    }
+    if (!s.label.empty()) {
+      cv::rectangle(canvas, {right - 150, legend_y - 8}, {right - 140, legend_y + 2}, s.colour, cv::FILLED);
+      cv::putText(canvas, s.label, {right - 135, legend_y}, font, 0.38, black, 1, cv::LINE_AA);
+      legend_y += 16;
+    }
+  }
+}
+
+void WritePng(const std::string& path, const cv::Mat& image) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, image);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  if (!ok) throw std::runtime_error(path + ": cannot write the PNG");
+}
+
+}  // namespace whirl::apps

@@ -1,0 +1,37 @@
+#pragma once
+// Small PNG charts for people (residual plots now, learning curves later), drawn with OpenCV.
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace whirl::apps {
+
+struct Series {
+  std::vector<double> x, y;
+  cv::Scalar colour{200, 80, 30};
+  std::string label;
+  enum class Kind { kPoints, kLine, kBars } kind = Kind::kPoints;
+};
+
+/// One chart with axes, ticks, a title and a legend, drawn into `canvas` inside `area`.
+struct Chart {
+  std::string title, x_label, y_label;
+  double x_min = 0, x_max = 1, y_min = 0, y_max = 1;
+  std::vector<Series> series;
+  /// Horizontal reference lines (value, colour, label).
+  struct Rule {
+    double y;
+    cv::Scalar colour;
+    std::string label;
+  };
+  std::vector<Rule> rules;
+
+  void Draw(cv::Mat& canvas, const cv::Rect& area) const;
+};
+
+/// Writes a PNG; throws std::runtime_error naming the file when it cannot.
+void WritePng(const std::string& path, const cv::Mat& image);
+
+}  // namespace whirl::apps

@@ -1,0 +1,203 @@
+#include "whirl/calibration/camera_to_base.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "whirl/calibration/synthetic_dataset.h"
+
+namespace whirl::calibration {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+struct ObservedRun {
+  SyntheticDataset truth;
+  std::vector<FrameObservation> observations;
+  std::vector<FrameReport> rejected;
+};
+
+// Renders a dataset and detects the tag in it, as `calibrate solve` does from files.
+ObservedRun Observe(const SyntheticDatasetOptions& options) {
+  ObservedRun run{GenerateSyntheticDataset(options), {}, {}};
+  TagDetector detector;
+  for (size_t i = 0; i < run.truth.frames.size(); ++i) {
+    const SyntheticFrame& f = run.truth.frames[i];
+    FrameReport rejection;
+    auto obs = ObserveFrame(f.image_bgr, f.depth_mm, f.X_BM, static_cast<int>(i),
+                            std::to_string(i), run.truth.camera, run.truth.tag, detector, &rejection);
+    if (obs) {
+      run.observations.push_back(std::move(*obs));
+    } else {
+      run.rejected.push_back(rejection);
+    }
+  }
+  return run;
+}
+
+SyntheticDatasetOptions Scenario(int seed, SyntheticMotion motion, bool depth) {
+  SyntheticDatasetOptions o;
+  o.seed = o.camera_seed = static_cast<std::uint64_t>(seed);
+  o.poses = 20;
+  o.corner_noise_px = 0.5;
+  o.motion = motion;
+  o.depth = depth;
+  return o;
+}
+
+struct Errors {
+  double translation_m, rotation_rad;
+  Eigen::Vector3d t_sigmas, r_sigmas;  // |error| / reported 1σ per axis of B
+};
+
+Errors Compare(const CalibrationResult& r, const Pose& X_BC_true) {
+  const Eigen::Vector3d et = r.X_BC.translation() - X_BC_true.translation();
+  // The solver's rotation uncertainty is a left perturbation: R = Exp(w) R_true.
+  const Eigen::Vector3d er = RotationLog(r.X_BC.linear() * X_BC_true.linear().transpose());
+  return {et.norm(), er.norm(), et.cwiseAbs().cwiseQuotient(r.stddev_translation_m),
+          er.cwiseAbs().cwiseQuotient(r.stddev_rotation_rad)};
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// The acceptance study of issue 2: 20 seeds, 0.5 px corner noise, 20 poses. Each seed draws its
+// own camera placement, intrinsics, tag mount, poses and noise.
+void ExpectAccurateAndHonest(SyntheticMotion motion, bool depth, double max_median_mm,
+                             double max_median_deg) {
+  constexpr int kSeeds = 20;
+  std::vector<double> t_err, r_err;
+  std::array<int, 6> within_2sigma{};
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    const ObservedRun run = Observe(Scenario(seed, motion, depth));
+    const CalibrationResult r =
+        SolveCameraToBase(run.truth.camera, run.truth.tag, run.observations, run.rejected, {});
+    const Errors e = Compare(r, run.truth.X_BC);
+    t_err.push_back(e.translation_m);
+    r_err.push_back(e.rotation_rad);
+    for (int a = 0; a < 3; ++a) {
+      within_2sigma[a] += e.t_sigmas[a] <= 2.0;
+      within_2sigma[3 + a] += e.r_sigmas[a] <= 2.0;
+    }
+  }
+  EXPECT_LE(Median(t_err) * 1e3, max_median_mm);
+  EXPECT_LE(Median(r_err) / kDeg, max_median_deg);
+  // Honest uncertainty: for a Gaussian error 95 % of seeds fall within 2σ; the issue asks for at
+  // least 80 % (16 of 20) on each axis, which leaves room for the 20-seed sampling spread
+  // (binomial 1σ of 1 seed) while failing an uncertainty that is too small by a factor 1.5.
+  const char* axes[] = {"t_x", "t_y", "t_z", "r_x", "r_y", "r_z"};
+  for (int a = 0; a < 6; ++a) {
+    EXPECT_GE(within_2sigma[a], 16) << axes[a] << ": only " << within_2sigma[a]
+                                    << " of 20 seeds within 2σ";
+  }
+  std::printf("median X_BC error %.2f mm, %.3f deg\n", Median(t_err) * 1e3, Median(r_err) / kDeg);
+}
+
+TEST(CameraToBaseAcceptance, DexWristPoses) {
+  ExpectAccurateAndHonest(SyntheticMotion::kDexWrist, /*depth=*/false, 2.0, 0.15);
+}
+
+TEST(CameraToBaseAcceptance, YawOnlyPosesWithFloor) {
+  ExpectAccurateAndHonest(SyntheticMotion::kYawOnly, /*depth=*/true, 3.0, 0.2);
+}
+
+TEST(CameraToBaseAcceptance, YawOnlyPosesAloneAreRefused) {
+  for (int seed = 0; seed < 20; ++seed) {
+    const ObservedRun run = Observe(Scenario(seed, SyntheticMotion::kYawOnly, /*depth=*/false));
+    try {
+      SolveCameraToBase(run.truth.camera, run.truth.tag, run.observations, run.rejected, {});
+      ADD_FAILURE() << "seed " << seed << ": a yaw-only calibration was not refused";
+    } catch (const DegenerateMotionError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("X_BC translation along B z"), std::string::npos) << what;
+      EXPECT_NE(what.find("about the same axis (B [0.00, 0.00, "), std::string::npos) << what;
+      EXPECT_NE(what.find("wrist pitch and roll"), std::string::npos) << what;
+      EXPECT_NE(what.find("floor"), std::string::npos) << what;
+      EXPECT_NE(what.find("X_MT_prior"), std::string::npos) << what;
+    }
+  }
+}
+
+TEST(CameraToBaseTest, MountPriorDeterminesYawOnlyPoses) {
+  for (int seed = 0; seed < 3; ++seed) {
+    SyntheticDatasetOptions o = Scenario(seed, SyntheticMotion::kYawOnly, false);
+    o.mount_prior = true;  // 3 mm / 2 degree prior, true mount drawn from it
+    const ObservedRun run = Observe(o);
+    const CalibrationResult r =
+        SolveCameraToBase(run.truth.camera, run.truth.tag, run.observations, run.rejected, {});
+    const Errors e = Compare(r, run.truth.X_BC);
+    // The height is now only as good as the 3 mm prior: expect the 1σ near 3 mm and the error
+    // within 4σ on every axis (18 axis checks: a 3σ bound would fail 5 % of honest runs).
+    EXPECT_GT(r.stddev_translation_m.z(), 0.002);
+    EXPECT_LT(r.stddev_translation_m.z(), 0.004);
+    EXPECT_LE(e.t_sigmas.maxCoeff(), 4.0) << "seed " << seed;
+    EXPECT_LE(e.r_sigmas.maxCoeff(), 4.0) << "seed " << seed;
+  }
+}
+
+TEST(CameraToBaseTest, RejectsAFrameWithAWrongRobotPose) {
+  ObservedRun run = Observe(Scenario(3, SyntheticMotion::kDexWrist, false));
+  // The robot misreports frame 5 by 4 cm (a slipped encoder).
+  run.observations[5].X_BM.translation() += Eigen::Vector3d(0.0, 0.04, 0.0);
+  const CalibrationResult r =
+      SolveCameraToBase(run.truth.camera, run.truth.tag, run.observations, run.rejected, {});
+  EXPECT_EQ(r.frames_rejected, 1);
+  EXPECT_FALSE(r.frames[5].used);
+  EXPECT_NE(r.frames[5].reason.find("outlier"), std::string::npos);
+  EXPECT_LT(Compare(r, run.truth.X_BC).translation_m, 0.005);
+}
+
+TEST(CameraToBaseTest, TooFewFramesIsAnError) {
+  ObservedRun run = Observe(Scenario(1, SyntheticMotion::kDexWrist, false));
+  run.observations.resize(4);
+  EXPECT_THROW(
+      SolveCameraToBase(run.truth.camera, run.truth.tag, run.observations, run.rejected, {}),
+      std::invalid_argument);
+}
+
+// `calibrate check`: with X_MT held, a few new frames re-measure X_BC.
+TEST(CameraToBaseTest, CheckMeasuresCameraMotion) {
+  const ObservedRun first = Observe(Scenario(2, SyntheticMotion::kDexWrist, false));
+  const CalibrationResult cal =
+      SolveCameraToBase(first.truth.camera, first.truth.tag, first.observations, first.rejected, {});
+  SolverOptions check;
+  check.initial_X_BC = cal.X_BC;
+  check.initial_X_MT = cal.X_MT;
+  check.fix_X_MT = true;
+  check.min_frames = 3;
+  for (const double shift_mm : {0.0, 20.0}) {
+    SyntheticDatasetOptions o = Scenario(2, SyntheticMotion::kDexWrist, false);
+    o.seed = 77;  // new frames, same set-up
+    o.camera_shift_m = Eigen::Vector3d(0, shift_mm / 1e3, 0);
+    const ObservedRun again = Observe(o);
+    const CalibrationResult now =
+        SolveCameraToBase(again.truth.camera, again.truth.tag, again.observations, again.rejected, check);
+    const double moved_mm = (now.X_BC.translation() - cal.X_BC.translation()).norm() * 1e3;
+    std::printf("shift %.1f mm: measured %.2f mm, 1σ [%.2f %.2f %.2f] mm\n", shift_mm, moved_mm,
+                now.stddev_translation_m.x() * 1e3, now.stddev_translation_m.y() * 1e3,
+                now.stddev_translation_m.z() * 1e3);
+    // Two estimates with ~1.5 mm 1σ per axis: the measured shift lies within 6 mm (about 3σ of
+    // the difference's norm) of the true one.
+    EXPECT_NEAR(moved_mm, shift_mm, 6.0) << "true shift " << shift_mm << " mm";
+  }
+}
+
+TEST(CameraToBaseTest, CalibrationYamlRoundTrip) {
+  const ObservedRun run = Observe(Scenario(4, SyntheticMotion::kDexWrist, false));
+  const CalibrationResult r =
+      SolveCameraToBase(run.truth.camera, run.truth.tag, run.observations, run.rejected, {});
+  const auto path = std::filesystem::temp_directory_path() / "whirl_calibration_roundtrip.yaml";
+  SaveCalibrationYaml(r, path);
+  const StoredCalibration s = LoadCalibrationYaml(path);
+  EXPECT_TRUE(s.X_BC.isApprox(r.X_BC, 1e-8));
+  EXPECT_TRUE(s.X_MT.isApprox(r.X_MT, 1e-8));
+  EXPECT_NEAR(s.stddev_translation_m.z(), r.stddev_translation_m.z(), 1e-12);
+  EXPECT_NEAR(s.camera.fx_px, r.camera.fx_px, 1e-6);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace whirl::calibration
