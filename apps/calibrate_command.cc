@@ -12,6 +12,7 @@
 
 #include "commands.h"
 #include "plot.h"
+#include "progress.h"
 #include "whirl/calibration/camera_to_base.h"
 #include "whirl/calibration/dataset.h"
 #include "whirl/calibration/synthetic_dataset.h"
@@ -131,12 +132,13 @@ void DrawResidualPlot(const CalibrationResult& result, double outlier_px, const 
 }
 
 void RunSolve(const fs::path& dataset_dir, const fs::path& out, const SolverOptions& options,
-              double decimate, bool pictures) {
+              double decimate, bool pictures, const std::string& ground_truth) {
   const CalibrationDataset ds = LoadCalibrationDataset(dataset_dir);
   TagDetector detector(DetectorOptions(ds.tag.family, decimate, 1));
   std::vector<FrameReport> rejected;
   std::vector<FrameObservation> observations;
   // Detect frame by frame to show progress.
+  Progress progress("detecting tags", static_cast<int>(ds.samples.size()));
   for (size_t i = 0; i < ds.samples.size(); ++i) {
     CalibrationDataset one = ds;
     one.samples = {ds.samples[i]};
@@ -150,9 +152,8 @@ void RunSolve(const fs::path& dataset_dir, const fs::path& out, const SolverOpti
       r.sample_index = static_cast<int>(i);
       rejected.push_back(std::move(r));
     }
-    std::fprintf(stderr, "\rdetecting tags: %zu/%zu", i + 1, ds.samples.size());
+    progress.Update(static_cast<int>(i + 1));
   }
-  std::fprintf(stderr, "\n");
   const CalibrationResult r = SolveCameraToBase(ds.camera, ds.tag, observations, rejected, options);
   SaveCalibrationYaml(r, out);
 
@@ -177,6 +178,14 @@ void RunSolve(const fs::path& dataset_dir, const fs::path& out, const SolverOpti
               r.stddev_translation_m.z() * 1e3, r.stddev_rotation_rad.x() * kDeg,
               r.stddev_rotation_rad.y() * kDeg, r.stddev_rotation_rad.z() * kDeg);
   PrintPose("X_MT", r.X_MT);
+  if (!ground_truth.empty()) {
+    const Pose X_BC_true = LoadGroundTruthX_BC(ground_truth);
+    const Eigen::Vector3d et = r.X_BC.translation() - X_BC_true.translation();
+    const double er = RotationAngleBetween(r.X_BC.linear(), X_BC_true.linear());
+    std::printf("error against %s: translation [%.2f, %.2f, %.2f] mm (|%.2f| mm), rotation %.3f deg\n",
+                ground_truth.c_str(), et.x() * 1e3, et.y() * 1e3, et.z() * 1e3, et.norm() * 1e3,
+                er * kDeg);
+  }
   std::printf("wrote %s\n", out.string().c_str());
   if (!pictures) return;
   const fs::path stem = out.parent_path() / out.stem();
@@ -306,6 +315,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     auto no_floor = std::make_shared<bool>(false);
     auto max_mm = std::make_shared<double>(options->max_stddev_m * 1e3);
     auto max_deg = std::make_shared<double>(options->max_stddev_rad * kDeg);
+    auto truth = std::make_shared<std::string>();
     cmd->add_option("--dataset", *dataset, "Dataset folder (camera.yaml, tag.yaml, samples.jsonl)")
         ->required()
         ->check(CLI::ExistingDirectory);
@@ -324,12 +334,15 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
                     "Refuse when any rotation is worse determined than this (deg)")
         ->capture_default_str();
     cmd->add_option("--decimate", *decimate, "apriltag quad_decimate")->capture_default_str();
+    cmd->add_option("--ground-truth", *truth,
+                    "ground_truth.yaml of a synthetic dataset: also print the error of X_BC")
+        ->check(CLI::ExistingFile);
     cmd->callback([=] {
       SolverOptions o = *options;
       o.use_floor = !*no_floor;
       o.max_stddev_m = *max_mm / 1e3;
       o.max_stddev_rad = *max_deg / kDeg;
-      RunSolve(*dataset, *out, o, *decimate, !*no_pictures);
+      RunSolve(*dataset, *out, o, *decimate, !*no_pictures, *truth);
       *exit_code = 0;
     });
   }

@@ -108,6 +108,26 @@ void BM_WhirlDetectAndPose(benchmark::State& state) {
 }
 BENCHMARK(BM_WhirlDetectAndPose)->ArgName("decimate")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
+/// The pose step alone, on detections found once outside the timed loop.
+void BM_EstimateTagPose(benchmark::State& state) {
+  const Frames& frames = BenchmarkFrames();
+  TagDetector detector;
+  std::vector<TagDetection> detections;
+  for (const cv::Mat& gray : frames.gray) {
+    for (const TagDetection& d : detector.Detect(gray)) detections.push_back(d);
+  }
+  if (detections.empty()) {
+    state.SkipWithError("no tag detected in the benchmark frames");
+    return;
+  }
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(whirl::calibration::EstimateTagPose(
+        frames.camera, detections[i++ % detections.size()], frames.tag_size_m));
+  }
+}
+BENCHMARK(BM_EstimateTagPose)->Unit(benchmark::kMicrosecond);
+
 /// Tag poses 0.8-2.0 m from the camera, anywhere in the image, viewed up to 50 degrees off the
 /// line of sight with any in-plane rotation; the whole tag (with its quiet zone) is in the image.
 std::vector<Pose> DrawTagPoses(const CameraModel& camera, double size_m, int count,

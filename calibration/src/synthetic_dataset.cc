@@ -509,4 +509,8 @@ void WriteSyntheticDataset(const SyntheticDataset& ds, const std::filesystem::pa
   internal::WriteTextFile(folder / "ground_truth.yaml", std::string(out.c_str()) + "\n");
 }
 
+Pose LoadGroundTruthX_BC(const std::filesystem::path& path) {
+  return internal::RequirePose(internal::LoadYamlFile(path), "X_BC", path.string());
+}
+
 }  // namespace whirl::calibration

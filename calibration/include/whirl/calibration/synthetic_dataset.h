@@ -79,6 +79,9 @@ SyntheticDataset GenerateSyntheticDataset(const SyntheticDatasetOptions& options
 /// ground_truth.yaml (X_BC, X_MT).
 void WriteSyntheticDataset(const SyntheticDataset& dataset, const std::filesystem::path& folder);
 
+/// Reads X_BC from a ground_truth.yaml written by WriteSyntheticDataset.
+Pose LoadGroundTruthX_BC(const std::filesystem::path& path);
+
 /// Renders one tag (with its white border) into an 8-bit grey image over `background`, its black
 /// square's corners at `corners_px` (distorted pixels, TagCornersInT order). Straight edges in the
 /// undistorted image, 4x4 supersampling. Used by the synthetic dataset and by tests.
