@@ -93,7 +93,10 @@ void ExpectAccurateAndHonest(SyntheticMotion motion, bool depth, double max_medi
     EXPECT_GE(within_2sigma[a], 16) << axes[a] << ": only " << within_2sigma[a]
                                     << " of 20 seeds within 2σ";
   }
-  std::printf("median X_BC error %.2f mm, %.3f deg\n", Median(t_err) * 1e3, Median(r_err) / kDeg);
+  std::printf("median X_BC error %.2f mm, %.3f deg; seeds within 2σ per axis (t x y z, r x y z):",
+              Median(t_err) * 1e3, Median(r_err) / kDeg);
+  for (int a = 0; a < 6; ++a) std::printf(" %d", within_2sigma[a]);
+  std::printf(" of %d\n", kSeeds);
 }
 
 TEST(CameraToBaseAcceptance, DexWristPoses) {
