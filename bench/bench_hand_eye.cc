@@ -175,9 +175,6 @@ Observed Observe(const DataKind& kind, std::uint64_t seed) {
   options.camera_seed = seed;
   options.motion = kind.motion;
   options.depth = kind.depth;
-  // GenerateSyntheticDataset draws its image noise from OpenCV's global RNG (cv::randn), so
-  // without this a seed's frames would depend on which datasets were generated before it.
-  cv::setRNGSeed(static_cast<int>(seed));
   Observed o;
   o.dataset = whirl::calibration::GenerateSyntheticDataset(options);
   whirl::calibration::TagDetectorOptions detector_options;
