@@ -100,6 +100,22 @@ struct MountPriorCost {
   double sigma_rad, sigma_m;
 };
 
+// Prior on the intrinsics when they are refined: the camera_info values, with the 1σ of a
+// factory calibration (SolverOptions::intrinsics_prior_*).
+struct IntrinsicsPriorCost {
+  IntrinsicsPriorCost(const std::array<double, kNumIntrinsics>& prior,
+                      const std::array<double, kNumIntrinsics>& sigma)
+      : prior(prior), sigma(sigma) {}
+  template <typename T>
+  bool operator()(const T* intrinsics, T* residual) const {
+    for (int i = 0; i < kNumIntrinsics; ++i) {
+      residual[i] = (intrinsics[i] - T(prior[i])) / T(sigma[i]);
+    }
+    return true;
+  }
+  std::array<double, kNumIntrinsics> prior, sigma;
+};
+
 // ---- Closed-form initialisation: A_i X = Y B_i with A_i = X_BM_i, B_i = X_CT_i, X = X_MT,
 // Y = X_BC, linear in the 24 entries of X and Y (Kronecker-product formulation, cf. Shah 2013).
 // Minimum-norm least squares leaves any undetermined direction at zero; the bundle adjustment and
@@ -390,7 +406,17 @@ CalibrationResult SolveCameraToBase(const CameraModel& camera, const TagConfig& 
           tag.X_MT_prior->stddev_m));
       problem.AddResidualBlock(cost, nullptr, w_MT, t_MT);
     }
-    if (!options.refine_intrinsics) problem.SetParameterBlockConstant(intr.data());
+    if (options.refine_intrinsics) {
+      const double f = camera.fx_px;
+      const double sf = options.intrinsics_prior_focal_fraction * f;
+      const double sc = options.intrinsics_prior_centre_px;
+      const double sd = options.intrinsics_prior_distortion;
+      auto* cost = new ceres::AutoDiffCostFunction<IntrinsicsPriorCost, kNumIntrinsics, kNumIntrinsics>(
+          new IntrinsicsPriorCost(camera.Intrinsics(), {sf, sf, sc, sc, sd, sd, sd / 10, sd / 10, sd}));
+      problem.AddResidualBlock(cost, nullptr, intr.data());
+    } else {
+      problem.SetParameterBlockConstant(intr.data());
+    }
     if (options.fix_X_MT) {
       problem.SetParameterBlockConstant(w_MT);
       problem.SetParameterBlockConstant(t_MT);
@@ -576,6 +602,12 @@ CalibrationResult SolveCameraToBase(const CameraModel& camera, const TagConfig& 
            "frames that see the floor (a \"depth\" entry per sample in samples.jsonl); a measured "
            "mount offset (X_MT_prior with stddev_m and stddev_rad in tag.yaml); or more poses "
            "spread over the lift, arm and base range.";
+    bool intrinsics_involved = false;
+    for (int j = 0; j < m; ++j) intrinsics_involved |= unknown_index[j] >= 12 && std::abs(physical[j]) >= 0.25;
+    if (intrinsics_involved) {
+      msg << "\nThe intrinsics are part of it: calibrate the lens with a checkerboard and solve "
+             "without --refine-intrinsics.";
+    }
     throw DegenerateMotionError(msg.str());
   }
 

@@ -188,6 +188,24 @@ TEST(CameraToBaseTest, CheckMeasuresCameraMotion) {
   }
 }
 
+TEST(CameraToBaseTest, RefinesWrongIntrinsics) {
+  const ObservedRun run = Observe(Scenario(5, SyntheticMotion::kDexWrist, false));
+  CameraModel wrong = run.truth.camera;
+  wrong.fx_px += 6.0;  // a 1 % focal error, as from a stale camera_info
+  wrong.fy_px += 6.0;
+  const CalibrationResult fixed =
+      SolveCameraToBase(wrong, run.truth.tag, run.observations, run.rejected, {});
+  SolverOptions refine;
+  refine.refine_intrinsics = true;
+  const CalibrationResult refined =
+      SolveCameraToBase(wrong, run.truth.tag, run.observations, run.rejected, refine);
+  EXPECT_TRUE(refined.intrinsics_refined);
+  // The tag alone constrains the focal length to a few px at 0.5 px corner noise.
+  EXPECT_LT(std::abs(refined.camera.fx_px - run.truth.camera.fx_px), 4.0);
+  EXPECT_LT(refined.rms_reprojection_px, fixed.rms_reprojection_px);
+  EXPECT_LT(Compare(refined, run.truth.X_BC).translation_m, 0.006);
+}
+
 TEST(CameraToBaseTest, CalibrationYamlRoundTrip) {
   const ObservedRun run = Observe(Scenario(4, SyntheticMotion::kDexWrist, false));
   const CalibrationResult r =

@@ -53,6 +53,11 @@ struct SolverOptions {
   double outlier_frame_rms_px = 2.0;
   double outlier_factor = 4.0;
   bool refine_intrinsics = false;
+  /// 1σ of the given intrinsics when they are refined (a factory calibration): focal length as a
+  /// fraction, principal point in px, distortion coefficients (p1, p2 a tenth of it).
+  double intrinsics_prior_focal_fraction = 0.01;
+  double intrinsics_prior_centre_px = 4.0;
+  double intrinsics_prior_distortion = 0.05;
   bool use_floor = true;
   FloorOptions floor;
   /// Refuse when any combination of unknowns is worse determined than these 1σ bounds.
