@@ -310,7 +310,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     auto dataset = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
     auto options = std::make_shared<SolverOptions>();
-    auto decimate = std::make_shared<double>(1.0);
+    auto decimate = std::make_shared<double>(TagDetectorOptions{}.decimate);
     auto no_pictures = std::make_shared<bool>(false);
     auto no_floor = std::make_shared<bool>(false);
     auto max_mm = std::make_shared<double>(options->max_stddev_m * 1e3);
@@ -354,7 +354,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     auto dataset = std::make_shared<std::string>();
     auto max_mm = std::make_shared<double>(5.0);
     auto max_deg = std::make_shared<double>(0.3);
-    auto decimate = std::make_shared<double>(1.0);
+    auto decimate = std::make_shared<double>(TagDetectorOptions{}.decimate);
     cmd->add_option("--calibration", *calibration, "calibration.yaml from `calibrate solve`")
         ->required()
         ->check(CLI::ExistingFile);
@@ -375,7 +375,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     auto camera = std::make_shared<std::string>();
     auto family = std::make_shared<std::string>("tag36h11");
     auto size = std::make_shared<double>(0.0);
-    auto decimate = std::make_shared<double>(1.0);
+    auto decimate = std::make_shared<double>(TagDetectorOptions{}.decimate);
     auto images = std::make_shared<std::vector<std::string>>();
     cmd->add_option("--camera", *camera, "camera.yaml (ROS camera_info)")
         ->required()

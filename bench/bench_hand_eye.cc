@@ -2,11 +2,12 @@
 /// datasets with ground truth. The set-up is eye-to-hand (camera C fixed beside the robot, tag T on
 /// the gripper link M), so OpenCV's eye-in-hand formulation is fed the inverted robot poses:
 ///
-///   calibrateHandEye:            "gripper2base" = X_MB, "target2cam" = X_CT -> "cam2gripper" = X_BC
-///                                (X_MB X_BC X_CT = X_MT is the constant "target2base").
-///   calibrateRobotWorldHandEye:  "world2cam" = X_CT, "base2gripper" = X_BM
-///                                -> "base2world" = X_TM, "gripper2cam" = X_CB
-///                                (X_CT X_TM = X_CB X_BM is its A X = Z B).
+///   calibrateHandEye:           "gripper2base" = X_MB, "target2cam" = X_CT
+///                               -> "cam2gripper" = X_BC
+///                               (X_MB X_BC X_CT = X_MT is the constant "target2base").
+///   calibrateRobotWorldHandEye: "world2cam" = X_CT, "base2gripper" = X_BM
+///                               -> "base2world" = X_TM, "gripper2cam" = X_CB
+///                               (X_CT X_TM = X_CB X_BM is its A X = Z B).
 ///
 /// Prints a Markdown table of the median X_BC errors over seeds to stdout, progress to stderr.
 /// Usage: bench_hand_eye [--seeds N]
@@ -113,9 +114,9 @@ Pose PoseFromMats(const cv::Mat& R, const cv::Mat& t) {
 }
 
 Estimate SolveOurs(const Observed& o) {
-  const CalibrationResult result = whirl::calibration::SolveCameraToBase(
-      o.dataset.camera, o.dataset.tag, o.observations, o.rejected,
-      whirl::calibration::SolverOptions{});
+  const CalibrationResult result =
+      whirl::calibration::SolveCameraToBase(o.dataset.camera, o.dataset.tag, o.observations,
+                                            o.rejected, whirl::calibration::SolverOptions{});
   return {result.X_BC, result.stddev_translation_m, result.stddev_rotation_rad};
 }
 
@@ -133,7 +134,8 @@ Estimate SolveOpenCvHandEye(const Observed& o, cv::HandEyeCalibrationMethod meth
   return {PoseFromMats(R_BC, p_BC)};
 }
 
-Estimate SolveOpenCvRobotWorldHandEye(const Observed& o, cv::RobotWorldHandEyeCalibrationMethod method) {
+Estimate SolveOpenCvRobotWorldHandEye(const Observed& o,
+                                      cv::RobotWorldHandEyeCalibrationMethod method) {
   std::vector<cv::Mat> R_CT, p_CT, R_BM, p_BM;
   for (const FrameObservation& obs : o.observations) {
     R_CT.push_back(RotationMat(obs.X_CT.X_CT));
@@ -161,9 +163,9 @@ std::vector<Method> Methods() {
   const std::vector<std::pair<std::string, cv::RobotWorldHandEyeCalibrationMethod>> robot_world = {
       {"SHAH", cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH}, {"LI", cv::CALIB_ROBOT_WORLD_HAND_EYE_LI}};
   for (const auto& [name, method] : robot_world) {
-    methods.push_back(
-        {"cv::calibrateRobotWorldHandEye " + name,
-         [method](const Observed& o) { return SolveOpenCvRobotWorldHandEye(o, method); }});
+    methods.push_back({"cv::calibrateRobotWorldHandEye " + name, [method](const Observed& o) {
+                         return SolveOpenCvRobotWorldHandEye(o, method);
+                       }});
   }
   return methods;
 }
@@ -216,9 +218,9 @@ Trial Run(const Method& method, const Observed& o) {
     trial.translation_error_mm = 1000.0 * error_translation_m.norm();
     trial.rotation_error_deg =
         whirl::calibration::RotationAngleBetween(X_BC.linear(), X_BC_true.linear()) * kDegPerRad;
-    trial.max_error_sigmas =
-        std::max(error_translation_m.cwiseAbs().cwiseQuotient(estimate.stddev_translation_m).maxCoeff(),
-                 error_rotation_rad.cwiseAbs().cwiseQuotient(estimate.stddev_rotation_rad).maxCoeff());
+    trial.max_error_sigmas = std::max(
+        error_translation_m.cwiseAbs().cwiseQuotient(estimate.stddev_translation_m).maxCoeff(),
+        error_rotation_rad.cwiseAbs().cwiseQuotient(estimate.stddev_rotation_rad).maxCoeff());
     trial.ok = true;
   } catch (const cv::Exception& e) {
     trial.failure = "OpenCV: " + e.err;
@@ -315,7 +317,8 @@ int main(int argc, char** argv) {
     std::cout << " |\n";
   }
   // Whether the solver's reported 1σ is honest: the worst axis error in units of its own σ.
-  std::cout << "\nSolveCameraToBase's reported uncertainty: seeds with every axis of X_BC within 3 sigma";
+  std::cout << "\nSolveCameraToBase's reported uncertainty: seeds with every axis of X_BC "
+               "within 3 sigma";
   for (size_t k = 0; k < kinds.size(); ++k) {
     int solved = 0, within = 0;
     std::vector<double> ratios;

@@ -99,14 +99,19 @@ void BM_WhirlDetectAndPose(benchmark::State& state) {
   for (auto _ : state) {
     const cv::Mat& gray = frames.gray[i++ % frames.gray.size()];
     for (const TagDetection& d : detector.Detect(gray)) {
-      benchmark::DoNotOptimize(whirl::calibration::EstimateTagPose(frames.camera, d, frames.tag_size_m));
+      benchmark::DoNotOptimize(
+          whirl::calibration::EstimateTagPose(frames.camera, d, frames.tag_size_m));
       ++detections;
     }
   }
   state.counters["tags_per_frame"] =
       benchmark::Counter(static_cast<double>(detections), benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_WhirlDetectAndPose)->ArgName("decimate")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WhirlDetectAndPose)
+    ->ArgName("decimate")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond);
 
 /// The pose step alone, on detections found once outside the timed loop.
 void BM_EstimateTagPose(benchmark::State& state) {

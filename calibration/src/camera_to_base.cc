@@ -288,22 +288,40 @@ CalibrationResult SolveCameraToBase(const CameraModel& camera, const TagConfig& 
   std::vector<Pose> X_CT(n);
   for (int i = 0; i < n; ++i) X_CT[i] = observations[i].X_CT.X_CT;
   std::vector<bool> init_use(n, true);
+  auto subset_init = [&](const std::vector<bool>& keep, const std::vector<double>& floor_heights,
+                         const Matrix3d* R_MT, const Matrix3d* R_BC) {
+    std::vector<FrameObservation> obs;
+    std::vector<Pose> poses;
+    for (int i = 0; i < n; ++i) {
+      if (!keep[i]) continue;
+      obs.push_back(observations[i]);
+      poses.push_back(X_CT[i]);
+    }
+    return LinearInit(obs, poses, tag.X_MT_prior, floor_heights, R_MT, R_BC);
+  };
   InitialEstimate init;
   if (options.initial_X_BC) {
     init.X_BC = *options.initial_X_BC;
     init.X_MT = *options.initial_X_MT;
   } else {
-    // Two passes: the second picks, per frame, the planar PnP solution the first pass predicts.
-    init = LinearInit(observations, X_CT, tag.X_MT_prior, {}, nullptr, nullptr);
+    // Planar PnP can return the mirror solution of a small, distant tag while fitting the corners
+    // better than the true one. Start from the frames where it is unambiguous, then let the
+    // robot's poses pick each frame's solution, and leave out of the closed form any frame still
+    // more than 20 degrees from the prediction.
+    for (int i = 0; i < n; ++i) init_use[i] = !observations[i].X_CT.ambiguous;
+    if (std::count(init_use.begin(), init_use.end(), true) < 4) init_use.assign(n, true);
+    init = subset_init(init_use, {}, nullptr, nullptr);
     for (int pass = 0; pass < 2; ++pass) {
       for (int i = 0; i < n; ++i) {
         const Pose predicted = init.X_BC.inverse() * observations[i].X_BM * init.X_MT;
         const auto& est = observations[i].X_CT;
         const double e0 = RotationAngleBetween(predicted.linear(), est.X_CT.linear());
         const double e1 = RotationAngleBetween(predicted.linear(), est.X_CT_alternative.linear());
-        X_CT[i] = (est.ambiguous && e1 < e0) ? est.X_CT_alternative : est.X_CT;
+        X_CT[i] = e1 < e0 ? est.X_CT_alternative : est.X_CT;
+        init_use[i] = std::min(e0, e1) < 20.0 * M_PI / 180.0;
       }
-      init = LinearInit(observations, X_CT, tag.X_MT_prior, {}, nullptr, nullptr);
+      if (std::count(init_use.begin(), init_use.end(), true) < 4) init_use.assign(n, true);
+      init = subset_init(init_use, {}, nullptr, nullptr);
     }
   }
 
@@ -324,7 +342,7 @@ CalibrationResult SolveCameraToBase(const CameraModel& camera, const TagConfig& 
     }
     if (!floor_heights.empty() && !options.initial_X_BC) {
       const Matrix3d R_MT = init.X_MT.linear(), R_BC = init.X_BC.linear();
-      init = LinearInit(observations, X_CT, tag.X_MT_prior, floor_heights, &R_MT, &R_BC);
+      init = subset_init(init_use, floor_heights, &R_MT, &R_BC);
     }
   }
 

@@ -186,7 +186,10 @@ TagPoseEstimate EstimateTagPose(const CameraModel& camera, const TagDetection& d
   est.X_CT = candidates[0].second;
   est.X_CT_alternative = candidates.back().second;
   est.rms_alternative_px = candidates.size() > 1 ? candidates[1].first : est.rms_px;
-  est.ambiguous = candidates.size() > 1 && est.rms_alternative_px < 1.5 * est.rms_px + 0.05;
+  // Corner noise of 0.5 px can make the mirror solution fit better than the true one by up to
+  // about 0.5 px RMS on a small tag (seen in bench_hand_eye); a 1 px margin flags those frames.
+  constexpr double kAmbiguityPx = 1.0;
+  est.ambiguous = candidates.size() > 1 && est.rms_alternative_px < est.rms_px + kAmbiguityPx;
   return est;
 }
 

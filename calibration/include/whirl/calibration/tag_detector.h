@@ -29,8 +29,9 @@ int TagFamilyCodeCount(TagFamily family);
 
 struct TagDetectorOptions {
   TagFamily family = TagFamily::kTag36h11;
-  /// apriltag quad_decimate: 1 keeps full resolution (small tags far away need it).
-  double decimate = 1.0;
+  /// apriltag quad_decimate: quads are found on a half-resolution image, edges are then refined
+  /// at full resolution. 2 is 4x faster than 1 at the same corner accuracy (bench_tag_detection).
+  double decimate = 2.0;
   /// apriltag quad_sigma (px): Gaussian blur before segmentation; 0 = none.
   double blur_sigma_px = 0.0;
   bool refine_edges = true;
@@ -80,8 +81,9 @@ struct TagPoseEstimate {
   double rms_alternative_px = 0.0;
   /// The other planar (two-fold ambiguity) solution.
   Pose X_CT_alternative;
-  /// True when the two solutions explain the corners about equally well (ratio < 1.5), so that
-  /// this frame alone cannot tell them apart.
+  /// True when the other solution's RMS is within 1 px of the chosen one's: with realistic corner
+  /// noise this frame alone cannot tell them apart, and the chosen pose may be the mirror one
+  /// (for a 10 cm tag at 1.5 m with 0.5 px noise, about 8 % of frames pick it).
   bool ambiguous = false;
 };
 
