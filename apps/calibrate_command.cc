@@ -44,11 +44,22 @@ void PrintPose(const char* name, const Pose& X) {
               "", rpy.x(), rpy.y(), rpy.z());
 }
 
-TagDetectorOptions DetectorOptions(TagFamily family, double decimate, int threads) {
-  TagDetectorOptions o;
+// The apriltag detector's options, on every command that detects.
+void AddDetectorOptions(CLI::App* cmd, TagDetectorOptions& o) {
+  cmd->add_option("--decimate", o.decimate, "apriltag quad_decimate (1 = full resolution)")
+      ->capture_default_str();
+  cmd->add_option("--blur-px", o.blur_sigma_px, "apriltag quad_sigma: blur before segmentation")
+      ->capture_default_str();
+  cmd->add_flag("!--no-refine-edges", o.refine_edges, "Do not refine tag edges at full resolution");
+  cmd->add_option("--sharpening", o.decode_sharpening, "apriltag decode_sharpening")
+      ->capture_default_str();
+  cmd->add_option("--threads", o.threads, "Detector threads")->capture_default_str();
+  cmd->add_option("--max-hamming", o.max_hamming, "Bits the decoder may correct")
+      ->capture_default_str();
+}
+
+TagDetectorOptions WithFamily(TagDetectorOptions o, TagFamily family) {
   o.family = family;
-  o.decimate = decimate;
-  o.threads = threads;
   return o;
 }
 
@@ -132,9 +143,10 @@ void DrawResidualPlot(const CalibrationResult& result, double outlier_px, const 
 }
 
 void RunSolve(const fs::path& dataset_dir, const fs::path& out, const SolverOptions& options,
-              double decimate, bool pictures, const std::string& ground_truth) {
+              const TagDetectorOptions& detector_options, bool pictures,
+              const std::string& ground_truth) {
   const CalibrationDataset ds = LoadCalibrationDataset(dataset_dir);
-  TagDetector detector(DetectorOptions(ds.tag.family, decimate, 1));
+  TagDetector detector(WithFamily(detector_options, ds.tag.family));
   std::vector<FrameReport> rejected;
   std::vector<FrameObservation> observations;
   // Detect frame by frame to show progress.
@@ -203,10 +215,10 @@ void RunSolve(const fs::path& dataset_dir, const fs::path& out, const SolverOpti
 }
 
 int RunCheck(const fs::path& calibration_path, const fs::path& dataset_dir, double max_mm,
-             double max_deg, double decimate) {
+             double max_deg, const TagDetectorOptions& detector_options) {
   const StoredCalibration cal = LoadCalibrationYaml(calibration_path);
   const CalibrationDataset ds = LoadCalibrationDataset(dataset_dir);
-  TagDetector detector(DetectorOptions(ds.tag.family, decimate, 1));
+  TagDetector detector(WithFamily(detector_options, ds.tag.family));
   std::vector<FrameReport> rejected;
   std::vector<FrameObservation> obs = ExtractObservations(ds, detector, &rejected);
   SolverOptions options;
@@ -259,17 +271,17 @@ int RunCheck(const fs::path& calibration_path, const fs::path& dataset_dir, doub
 }
 
 void RunDetect(const fs::path& camera_path, const std::string& family, double tag_size,
-               double decimate, const std::vector<std::string>& images) {
+               const TagDetectorOptions& detector_options, const std::vector<std::string>& images) {
   const CameraModel camera = LoadCameraYaml(camera_path);
-  TagDetector detector(DetectorOptions(ParseTagFamily(family), decimate, 1));
+  TagDetector detector(WithFamily(detector_options, ParseTagFamily(family)));
   for (const std::string& path : images) {
     const cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
     if (image.empty()) throw std::invalid_argument(path + ": cannot read an image");
     for (const TagDetection& d : detector.Detect(image)) {
-      nlohmann::json j;
+      nlohmann::ordered_json j;
       j["image"] = path;
       j["id"] = d.id;
-      j["corners_px"] = nlohmann::json::array();
+      j["corners_px"] = nlohmann::ordered_json::array();
       for (const auto& c : d.corners_px) j["corners_px"].push_back({c.x(), c.y()});
       if (tag_size > 0) {
         const TagPoseEstimate est = EstimateTagPose(camera, d, tag_size);
@@ -310,7 +322,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     auto dataset = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
     auto options = std::make_shared<SolverOptions>();
-    auto decimate = std::make_shared<double>(TagDetectorOptions{}.decimate);
+    auto detector = std::make_shared<TagDetectorOptions>();
     auto no_pictures = std::make_shared<bool>(false);
     auto no_floor = std::make_shared<bool>(false);
     auto max_mm = std::make_shared<double>(options->max_stddev_m * 1e3);
@@ -333,7 +345,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     cmd->add_option("--max-stddev-deg", *max_deg,
                     "Refuse when any rotation is worse determined than this (deg)")
         ->capture_default_str();
-    cmd->add_option("--decimate", *decimate, "apriltag quad_decimate")->capture_default_str();
+    AddDetectorOptions(cmd, *detector);
     cmd->add_option("--ground-truth", *truth,
                     "ground_truth.yaml of a synthetic dataset: also print the error of X_BC")
         ->check(CLI::ExistingFile);
@@ -342,7 +354,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
       o.use_floor = !*no_floor;
       o.max_stddev_m = *max_mm / 1e3;
       o.max_stddev_rad = *max_deg / kDeg;
-      RunSolve(*dataset, *out, o, *decimate, !*no_pictures, *truth);
+      RunSolve(*dataset, *out, o, *detector, !*no_pictures, *truth);
       *exit_code = 0;
     });
   }
@@ -354,7 +366,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     auto dataset = std::make_shared<std::string>();
     auto max_mm = std::make_shared<double>(5.0);
     auto max_deg = std::make_shared<double>(0.3);
-    auto decimate = std::make_shared<double>(TagDetectorOptions{}.decimate);
+    auto detector = std::make_shared<TagDetectorOptions>();
     cmd->add_option("--calibration", *calibration, "calibration.yaml from `calibrate solve`")
         ->required()
         ->check(CLI::ExistingFile);
@@ -365,8 +377,8 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
         ->capture_default_str();
     cmd->add_option("--max-rotation-deg", *max_deg, "Largest tolerated camera rotation")
         ->capture_default_str();
-    cmd->add_option("--decimate", *decimate, "apriltag quad_decimate")->capture_default_str();
-    cmd->callback([=] { *exit_code = RunCheck(*calibration, *dataset, *max_mm, *max_deg, *decimate); });
+    AddDetectorOptions(cmd, *detector);
+    cmd->callback([=] { *exit_code = RunCheck(*calibration, *dataset, *max_mm, *max_deg, *detector); });
   }
   // ---- detect ----
   {
@@ -375,17 +387,17 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     auto camera = std::make_shared<std::string>();
     auto family = std::make_shared<std::string>("tag36h11");
     auto size = std::make_shared<double>(0.0);
-    auto decimate = std::make_shared<double>(TagDetectorOptions{}.decimate);
+    auto detector = std::make_shared<TagDetectorOptions>();
     auto images = std::make_shared<std::vector<std::string>>();
     cmd->add_option("--camera", *camera, "camera.yaml (ROS camera_info)")
         ->required()
         ->check(CLI::ExistingFile);
     cmd->add_option("--family", *family, "tag36h11 or tagStandard41h12")->capture_default_str();
     cmd->add_option("--tag-size", *size, "Edge of the black square (m); gives X_CT");
-    cmd->add_option("--decimate", *decimate, "apriltag quad_decimate")->capture_default_str();
+    AddDetectorOptions(cmd, *detector);
     cmd->add_option("images", *images, "Image files")->required();
     cmd->callback([=] {
-      RunDetect(*camera, *family, *size, *decimate, *images);
+      RunDetect(*camera, *family, *size, *detector, *images);
       *exit_code = 0;
     });
   }
