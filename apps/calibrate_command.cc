@@ -328,6 +328,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
     auto max_mm = std::make_shared<double>(options->max_stddev_m * 1e3);
     auto max_deg = std::make_shared<double>(options->max_stddev_rad * kDeg);
     auto truth = std::make_shared<std::string>();
+    auto config = std::make_shared<std::string>();
     cmd->add_option("--dataset", *dataset, "Dataset folder (camera.yaml, tag.yaml, samples.jsonl)")
         ->required()
         ->check(CLI::ExistingDirectory);
@@ -346,14 +347,23 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
                     "Refuse when any rotation is worse determined than this (deg)")
         ->capture_default_str();
     AddDetectorOptions(cmd, *detector);
+    cmd->add_option("--config", *config,
+                    "Solver options (YAML; assets/config/calibration.yaml lists them); flags "
+                    "given on the command line win")
+        ->check(CLI::ExistingFile);
     cmd->add_option("--ground-truth", *truth,
                     "ground_truth.yaml of a synthetic dataset: also print the error of X_BC")
         ->check(CLI::ExistingFile);
     cmd->callback([=] {
-      SolverOptions o = *options;
-      o.use_floor = !*no_floor;
-      o.max_stddev_m = *max_mm / 1e3;
-      o.max_stddev_rad = *max_deg / kDeg;
+      SolverOptions o = config->empty() ? *options : LoadSolverOptionsYaml(*config);
+      if (!config->empty()) {
+        // Command-line flags override the file when given.
+        if (cmd->count("--refine-intrinsics")) o.refine_intrinsics = true;
+        if (cmd->count("--outlier-px")) o.outlier_frame_rms_px = options->outlier_frame_rms_px;
+      }
+      if (*no_floor) o.use_floor = false;
+      if (config->empty() || cmd->count("--max-stddev-mm")) o.max_stddev_m = *max_mm / 1e3;
+      if (config->empty() || cmd->count("--max-stddev-deg")) o.max_stddev_rad = *max_deg / kDeg;
       RunSolve(*dataset, *out, o, *detector, !*no_pictures, *truth);
       *exit_code = 0;
     });

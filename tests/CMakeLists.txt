@@ -12,6 +12,7 @@ add_executable(calibration_tests
 )
 target_link_libraries(calibration_tests PRIVATE whirl::calibration GTest::gtest_main
                                                 opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
+target_compile_definitions(calibration_tests PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(calibration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
 # End-to-end tests of the command line.

@@ -258,10 +258,77 @@ bool SolverOptions::IsValid(std::string* why) const {
   if (!(max_stddev_m > 0) || !(max_stddev_rad > 0)) return fail("max_stddev_* must be positive");
   if (min_frames < 3) return fail("min_frames must be at least 3");
   if (fix_X_MT && !initial_X_MT) return fail("fix_X_MT needs initial_X_MT");
+  if (!(intrinsics_prior_focal_fraction > 0) || !(intrinsics_prior_centre_px > 0) ||
+      !(intrinsics_prior_distortion > 0)) {
+    return fail("intrinsics_prior_* must be positive");
+  }
+  if (floor.stride_px < 1 || floor.min_inliers < 3 || floor.max_points < 1 ||
+      !(floor.max_range_m > 0) || !(floor.max_tilt_rad > 0) || !(floor.systematic_height_m > 0) ||
+      !(floor.systematic_tilt_rad > 0) || !(floor.noise.subpixel_px > 0) ||
+      !(floor.noise.baseline_m > 0)) {
+    return fail("floor options must be positive (stride_px >= 1, min_inliers >= 3)");
+  }
   if (initial_X_BC.has_value() != initial_X_MT.has_value()) {
     return fail("initial_X_BC and initial_X_MT go together");
   }
   return true;
+}
+
+SolverOptions LoadSolverOptionsYaml(const std::filesystem::path& path) {
+  const YAML::Node root = internal::LoadYamlFile(path);
+  const std::string file = path.string();
+  SolverOptions o;
+  auto number = [&](const YAML::Node& node, const std::string& key) {
+    try {
+      return node.as<double>();
+    } catch (const YAML::Exception&) {
+      throw std::invalid_argument(file + ": field '" + key + "' is not a number");
+    }
+  };
+  auto boolean = [&](const YAML::Node& node, const std::string& key) {
+    try {
+      return node.as<bool>();
+    } catch (const YAML::Exception&) {
+      throw std::invalid_argument(file + ": field '" + key + "' is not true or false");
+    }
+  };
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    if (key == "huber_sigmas") o.huber_sigmas = number(v, key);
+    else if (key == "outlier_frame_rms_px") o.outlier_frame_rms_px = number(v, key);
+    else if (key == "outlier_factor") o.outlier_factor = number(v, key);
+    else if (key == "refine_intrinsics") o.refine_intrinsics = boolean(v, key);
+    else if (key == "intrinsics_prior_focal_fraction") o.intrinsics_prior_focal_fraction = number(v, key);
+    else if (key == "intrinsics_prior_centre_px") o.intrinsics_prior_centre_px = number(v, key);
+    else if (key == "intrinsics_prior_distortion") o.intrinsics_prior_distortion = number(v, key);
+    else if (key == "use_floor") o.use_floor = boolean(v, key);
+    else if (key == "max_stddev_m") o.max_stddev_m = number(v, key);
+    else if (key == "max_stddev_rad") o.max_stddev_rad = number(v, key);
+    else if (key == "min_frames") o.min_frames = static_cast<int>(number(v, key));
+    else if (key == "floor") {
+      if (!v.IsMap()) throw std::invalid_argument(file + ": field 'floor' must be a mapping");
+      for (const auto& f : v) {
+        const std::string fk = f.first.as<std::string>();
+        const std::string full = "floor." + fk;
+        if (fk == "stride_px") o.floor.stride_px = static_cast<int>(number(f.second, full));
+        else if (fk == "max_tilt_rad") o.floor.max_tilt_rad = number(f.second, full);
+        else if (fk == "min_inliers") o.floor.min_inliers = static_cast<int>(number(f.second, full));
+        else if (fk == "max_points") o.floor.max_points = static_cast<int>(number(f.second, full));
+        else if (fk == "max_range_m") o.floor.max_range_m = number(f.second, full);
+        else if (fk == "systematic_height_m") o.floor.systematic_height_m = number(f.second, full);
+        else if (fk == "systematic_tilt_rad") o.floor.systematic_tilt_rad = number(f.second, full);
+        else if (fk == "depth_subpixel_px") o.floor.noise.subpixel_px = number(f.second, full);
+        else if (fk == "depth_baseline_m") o.floor.noise.baseline_m = number(f.second, full);
+        else throw std::invalid_argument(file + ": unknown field '" + full + "'");
+      }
+    } else {
+      throw std::invalid_argument(file + ": unknown field '" + key + "'");
+    }
+  }
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument(file + ": " + why);
+  return o;
 }
 
 CalibrationResult SolveCameraToBase(const CameraModel& camera, const TagConfig& tag,

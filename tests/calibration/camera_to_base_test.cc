@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -204,6 +205,41 @@ TEST(CameraToBaseTest, RefinesWrongIntrinsics) {
   EXPECT_LT(std::abs(refined.camera.fx_px - run.truth.camera.fx_px), 4.0);
   EXPECT_LT(refined.rms_reprojection_px, fixed.rms_reprojection_px);
   EXPECT_LT(Compare(refined, run.truth.X_BC).translation_m, 0.006);
+}
+
+TEST(SolverOptionsTest, ShippedConfigHoldsTheDefaults) {
+  const SolverOptions o =
+      LoadSolverOptionsYaml(std::filesystem::path(WHIRL_SOURCE_DIR) / "assets/config/calibration.yaml");
+  const SolverOptions d;
+  EXPECT_EQ(o.huber_sigmas, d.huber_sigmas);
+  EXPECT_EQ(o.outlier_frame_rms_px, d.outlier_frame_rms_px);
+  EXPECT_EQ(o.outlier_factor, d.outlier_factor);
+  EXPECT_EQ(o.refine_intrinsics, d.refine_intrinsics);
+  EXPECT_EQ(o.use_floor, d.use_floor);
+  EXPECT_EQ(o.max_stddev_m, d.max_stddev_m);
+  EXPECT_EQ(o.max_stddev_rad, d.max_stddev_rad);
+  EXPECT_EQ(o.min_frames, d.min_frames);
+  EXPECT_EQ(o.floor.max_range_m, d.floor.max_range_m);
+  EXPECT_EQ(o.floor.systematic_height_m, d.floor.systematic_height_m);
+  EXPECT_EQ(o.floor.noise.subpixel_px, d.floor.noise.subpixel_px);
+}
+
+TEST(SolverOptionsTest, BadConfigNamesTheField) {
+  const auto path = std::filesystem::temp_directory_path() / "whirl_bad_solver.yaml";
+  auto error_of = [&](const std::string& text) {
+    std::ofstream(path) << text;
+    try {
+      LoadSolverOptionsYaml(path);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of("huber: 2\n").find("unknown field 'huber'"), std::string::npos);
+  EXPECT_NE(error_of("floor:\n  max_range_m: far\n").find("'floor.max_range_m' is not a number"),
+            std::string::npos);
+  EXPECT_NE(error_of("min_frames: 1\n").find("min_frames"), std::string::npos);
+  std::filesystem::remove(path);
 }
 
 TEST(CameraToBaseTest, CalibrationYamlRoundTrip) {

@@ -24,6 +24,12 @@
 
 namespace whirl::calibration {
 
+/// Reads solver options from YAML (keys as the SolverOptions fields, `floor:` for FloorOptions);
+/// a key not named stays at its default, an unknown key or a bad value is an error naming the file
+/// and the key.
+struct SolverOptions;
+SolverOptions LoadSolverOptionsYaml(const std::filesystem::path& path);
+
 /// One frame's evidence: the robot's X_BM, the tag's corners and, optionally, the depth frame.
 struct FrameObservation {
   int sample_index = 0;
