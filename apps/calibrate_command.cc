@@ -148,24 +148,9 @@ void RunSolve(const fs::path& dataset_dir, const fs::path& out, const SolverOpti
   const CalibrationDataset ds = LoadCalibrationDataset(dataset_dir);
   TagDetector detector(WithFamily(detector_options, ds.tag.family));
   std::vector<FrameReport> rejected;
-  std::vector<FrameObservation> observations;
-  // Detect frame by frame to show progress.
   Progress progress("detecting tags", static_cast<int>(ds.samples.size()));
-  for (size_t i = 0; i < ds.samples.size(); ++i) {
-    CalibrationDataset one = ds;
-    one.samples = {ds.samples[i]};
-    std::vector<FrameReport> rej;
-    auto obs = ExtractObservations(one, detector, &rej);
-    for (auto& o : obs) {
-      o.sample_index = static_cast<int>(i);
-      observations.push_back(std::move(o));
-    }
-    for (auto& r : rej) {
-      r.sample_index = static_cast<int>(i);
-      rejected.push_back(std::move(r));
-    }
-    progress.Update(static_cast<int>(i + 1));
-  }
+  const std::vector<FrameObservation> observations = ExtractObservations(
+      ds, detector, &rejected, [&](int done, int) { progress.Update(done); });
   const CalibrationResult r = SolveCameraToBase(ds.camera, ds.tag, observations, rejected, options);
   SaveCalibrationYaml(r, out);
 

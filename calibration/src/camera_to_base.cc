@@ -801,7 +801,8 @@ std::optional<FrameObservation> ObserveFrame(const cv::Mat& image, const cv::Mat
 
 std::vector<FrameObservation> ExtractObservations(const CalibrationDataset& dataset,
                                                   TagDetector& detector,
-                                                  std::vector<FrameReport>* rejected) {
+                                                  std::vector<FrameReport>* rejected,
+                                                  const std::function<void(int, int)>& progress) {
   std::vector<FrameObservation> out;
   const std::string samples = (dataset.folder / "samples.jsonl").string();
   for (size_t i = 0; i < dataset.samples.size(); ++i) {
@@ -839,6 +840,7 @@ std::vector<FrameObservation> ExtractObservations(const CalibrationDataset& data
     } else if (rejected != nullptr) {
       rejected->push_back(report);
     }
+    if (progress) progress(static_cast<int>(i + 1), static_cast<int>(dataset.samples.size()));
   }
   return out;
 }

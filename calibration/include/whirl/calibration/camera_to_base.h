@@ -8,6 +8,7 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -131,9 +132,10 @@ std::optional<FrameObservation> ObserveFrame(const cv::Mat& image, const cv::Mat
 /// Reads each sample's image (and depth), detects the dataset's tag and estimates its pose.
 /// Frames without the tag are returned in `rejected` with the reason. Throws
 /// std::invalid_argument naming the file and samples.jsonl line for unreadable images or depth.
-std::vector<FrameObservation> ExtractObservations(const CalibrationDataset& dataset,
-                                                  TagDetector& detector,
-                                                  std::vector<FrameReport>* rejected);
+/// `progress`, when given, is called after each sample with (done, total).
+std::vector<FrameObservation> ExtractObservations(
+    const CalibrationDataset& dataset, TagDetector& detector, std::vector<FrameReport>* rejected,
+    const std::function<void(int, int)>& progress = {});
 
 /// calibration.yaml (design.md): X_BC, X_MT, the intrinsics, stddev, rms_reprojection_px,
 /// frames_used, frames_rejected.
