@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(whirl VERSION 0.1.0 LANGUAGES CXX)
+project(whirl VERSION 0.1.0 LANGUAGES C CXX)  # C: FindMPI, for VTK under PCL
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -21,8 +21,23 @@ find_package(apriltag REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# VTK (pulled in by PCL io) links MPI::MPI_C without finding it itself (Debian 12).
+find_package(MPI COMPONENTS C)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io filters kdtree search)
+find_package(urdfdom REQUIRED)
+find_package(assimp REQUIRED)
+
+# Debian's BulletConfig.cmake gives relative paths; the double-precision build matches Eigen's
+# doubles. An imported target keeps the flags in one place.
+add_library(whirl_bullet INTERFACE)
+target_include_directories(whirl_bullet SYSTEM INTERFACE /usr/include/bullet)
+target_compile_definitions(whirl_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
+target_link_libraries(whirl_bullet INTERFACE BulletDynamics-float64 BulletCollision-float64
+                                             LinearMath-float64)
+add_library(whirl::bullet ALIAS whirl_bullet)
 
 add_subdirectory(calibration)
+add_subdirectory(twin)
 add_subdirectory(apps)
 
 if(WHIRL_BUILD_TESTS)

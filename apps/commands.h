@@ -7,5 +7,6 @@
 namespace whirl::apps {
 
 void AddCalibrateCommand(CLI::App& app, int* exit_code);
+void AddTwinCommands(CLI::App& app, int* exit_code);
 
 }  // namespace whirl::apps

@@ -9,3 +9,6 @@ add_executable(bench_tag_detection bench_tag_detection.cc)
 target_link_libraries(bench_tag_detection PRIVATE whirl::calibration opencv_core opencv_imgproc
                                                   apriltag::apriltag apriltag::apriltag-utils
                                                   benchmark::benchmark)
+
+add_executable(bench_lifting bench_lifting.cc)
+target_link_libraries(bench_lifting PRIVATE whirl::calibration benchmark::benchmark opencv_core)

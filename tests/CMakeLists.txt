@@ -5,7 +5,9 @@ add_executable(calibration_tests
   calibration/camera_model_test.cc
   calibration/camera_to_base_test.cc
   calibration/dataset_test.cc
+  calibration/depth_lifting_test.cc
   calibration/floor_test.cc
+  calibration/point_cloud_io_test.cc
   calibration/pose_test.cc
   calibration/synthetic_dataset_test.cc
   calibration/tag_detector_test.cc
@@ -19,3 +21,14 @@ gtest_discover_tests(calibration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 9
 add_test(NAME cli.calibrate
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/calibrate_cli_test.sh $<TARGET_FILE:whirl>)
 set_tests_properties(cli.calibrate PROPERTIES TIMEOUT 600)
+
+add_executable(twin_tests
+  twin/robot_model_test.cc
+  twin/scene_test.cc
+  twin/screen_test.cc
+  twin/stretch_ik_test.cc
+  twin/trajectory_test.cc
+)
+target_link_libraries(twin_tests PRIVATE whirl::twin GTest::gtest_main)
+target_compile_definitions(twin_tests PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(twin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

@@ -1,0 +1,367 @@
+// `whirl robot`, `whirl lift`, `whirl scene`, `whirl dry-run`: the robot model, depth into the
+// twin, and screening samples in a dry-run before any reaches the robot.
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "commands.h"
+#include "progress.h"
+#include "twin_pictures.h"
+#include "whirl/calibration/camera_model.h"
+#include "whirl/calibration/camera_to_base.h"
+#include "whirl/calibration/depth_lifting.h"
+#include "whirl/calibration/point_cloud.h"
+#include "whirl/twin/robot_model.h"
+#include "whirl/twin/scene.h"
+#include "whirl/twin/screen.h"
+#include "whirl/twin/stretch_ik.h"
+#include "whirl/twin/trajectory.h"
+
+namespace whirl::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using calibration::PointCloud;
+using twin::Joint;
+using twin::JointType;
+using twin::Psi;
+using twin::RobotModel;
+
+const char* TypeName(JointType t) {
+  switch (t) {
+    case JointType::kFixed: return "fixed";
+    case JointType::kPrismatic: return "prismatic";
+    case JointType::kRevolute: return "revolute";
+    case JointType::kContinuous: return "continuous";
+    case JointType::kPlanar: return "planar";
+  }
+  return "?";
+}
+
+std::string DefaultUrdf() {
+  // The project's Stretch, found next to the executable's source tree or installed assets.
+  for (const fs::path& p : {fs::path(WHIRL_ASSETS_DIR) / "stretch/stretch.urdf",
+                            fs::path("assets/stretch/stretch.urdf")}) {
+    if (fs::exists(p)) return p.string();
+  }
+  throw std::invalid_argument("no --urdf given and assets/stretch/stretch.urdf not found");
+}
+
+RobotModel LoadRobot(const std::string& urdf, const std::vector<std::string>& package_paths) {
+  std::vector<fs::path> paths(package_paths.begin(), package_paths.end());
+  return RobotModel::LoadUrdf(urdf.empty() ? DefaultUrdf() : urdf, paths);
+}
+
+Eigen::VectorXd StartPosture(const RobotModel& robot, const std::string& joints_yaml) {
+  const Eigen::VectorXd zero = robot.ZeroPositions();
+  if (joints_yaml.empty()) return zero;
+  return robot.PositionsFromMap(twin::LoadJointsYaml(joints_yaml), zero, joints_yaml);
+}
+
+void PrintTree(const RobotModel& robot, int link, int depth) {
+  const auto& links = robot.links();
+  std::printf("%*s%s%s\n", 2 * depth, "", links[link].name.c_str(),
+              links[link].collisions.empty() ? "" : "  [collision]");
+  for (const Joint& j : robot.joints()) {
+    if (j.parent_link != link) continue;
+    std::printf("%*s└ %s (%s", 2 * depth + 2, "", j.name.c_str(), TypeName(j.type));
+    if (j.type != JointType::kFixed) {
+      const bool linear = j.type == JointType::kPrismatic || j.type == JointType::kPlanar;
+      std::printf(", axis [%g %g %g]", j.axis.x(), j.axis.y(), j.axis.z());
+      if (std::isfinite(j.lower)) {
+        std::printf(", %.3f .. %.3f %s", j.lower, j.upper, linear ? "m" : "rad");
+      } else {
+        std::printf(", unbounded");
+      }
+      if (std::isfinite(j.max_velocity)) std::printf(", %.2f %s", j.max_velocity, linear ? "m/s" : "rad/s");
+    }
+    std::printf(")\n");
+    PrintTree(robot, j.child_link, depth + 2);
+  }
+}
+
+std::vector<Psi> ReadSamples(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(path.string() + ": file not found");
+  std::vector<Psi> out;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = path.string() + ":" + std::to_string(n);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(line);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw std::invalid_argument(where + ": invalid JSON (" + std::string(e.what()) + ")");
+    }
+    if (!j.is_object() || !j.contains("psi") || !j["psi"].is_array()) {
+      throw std::invalid_argument(where + ": missing field 'psi' (a list of 13 numbers)");
+    }
+    std::vector<double> v;
+    for (const auto& x : j["psi"]) {
+      if (!x.is_number()) throw std::invalid_argument(where + ": field 'psi' holds a value that is not a number");
+      v.push_back(x.get<double>());
+    }
+    out.push_back(Psi::FromVector(v, where + ": field 'psi'"));
+  }
+  if (out.empty()) throw std::invalid_argument(path.string() + ": holds no samples");
+  return out;
+}
+
+Psi ReadPriorPsi(const fs::path& path) {
+  if (!fs::exists(path)) throw std::invalid_argument(path.string() + ": file not found");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path.string());
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(path.string() + ": invalid YAML: " + e.what());
+  }
+  if (!root["psi"] || !root["psi"].IsSequence()) {
+    throw std::invalid_argument(path.string() + ": missing field 'psi' (13 numbers)");
+  }
+  std::vector<double> v;
+  try {
+    for (const auto& x : root["psi"]) v.push_back(x.as<double>());
+  } catch (const YAML::Exception&) {
+    throw std::invalid_argument(path.string() + ": field 'psi' holds a value that is not a number");
+  }
+  return Psi::FromVector(v, path.string() + ": field 'psi'");
+}
+
+std::vector<double> ParseList(const std::string& text, const char* what) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      size_t used = 0;
+      out.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument("");
+    } catch (const std::exception&) {
+      throw std::invalid_argument(std::string(what) + ": '" + item + "' is not a number");
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+void AddTwinCommands(CLI::App& app, int* exit_code) {
+  // ---- robot ----
+  {
+    CLI::App* cmd = app.add_subcommand("robot", "Print a robot model's kinematic tree and link poses");
+    auto urdf = std::make_shared<std::string>();
+    auto packages = std::make_shared<std::vector<std::string>>();
+    auto joints = std::make_shared<std::string>();
+    auto link = std::make_shared<std::string>();
+    auto picture = std::make_shared<std::string>();
+    cmd->add_option("--urdf", *urdf, "URDF file (default: assets/stretch/stretch.urdf)")->check(CLI::ExistingFile);
+    cmd->add_option("--package-path", *packages, "Folders searched for package:// URIs");
+    cmd->add_option("--joints", *joints, "joints.yaml: joint name -> position")->check(CLI::ExistingFile);
+    cmd->add_option("--link", *link, "Print this link's pose in the root frame (B) as JSON");
+    cmd->add_option("--picture", *picture, "Write a PNG of the robot (front and top views)");
+    cmd->callback([=] {
+      const RobotModel robot = LoadRobot(*urdf, *packages);
+      const Eigen::VectorXd q = StartPosture(robot, *joints);
+      if (link->empty()) {
+        std::printf("%s: %zu links, %zu joints, %d positions\n", robot.name().c_str(),
+                    robot.links().size(), robot.joints().size(), robot.num_positions());
+        PrintTree(robot, robot.topological_order().front(), 0);
+      } else {
+        const auto X = robot.ForwardKinematics(q)[robot.LinkIndex(*link)];
+        const Eigen::Quaterniond quat(X.rotation());
+        nlohmann::ordered_json j;
+        j["link"] = *link;
+        j["translation"] = {X.translation().x(), X.translation().y(), X.translation().z()};
+        j["quaternion_xyzw"] = {quat.x(), quat.y(), quat.z(), quat.w()};
+        std::cout << j.dump() << "\n";
+      }
+      if (!picture->empty()) {
+        DrawRobotPicture(robot, q, *picture);
+        std::fprintf(stderr, "wrote %s\n", picture->c_str());
+      }
+      *exit_code = 0;
+    });
+  }
+  // ---- lift ----
+  {
+    CLI::App* cmd = app.add_subcommand("lift", "Lift a depth image into a point cloud (B with a calibration, else C)");
+    auto depth = std::make_shared<std::string>();
+    auto camera = std::make_shared<std::string>();
+    auto calib = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    auto options = std::make_shared<calibration::LiftOptions>();
+    cmd->add_option("--depth", *depth, "Depth PNG (uint16) or a float image in metres")->required()->check(CLI::ExistingFile);
+    cmd->add_option("--camera", *camera, "camera.yaml of the depth-aligned camera")->required()->check(CLI::ExistingFile);
+    cmd->add_option("--calibration", *calib, "calibration.yaml: points in B through X_BC")->check(CLI::ExistingFile);
+    cmd->add_option("--depth-scale", options->depth_scale_m_per_unit, "Metres per depth unit")->capture_default_str();
+    cmd->add_option("--voxel", options->voxel_m, "Voxel edge for downsampling (m, 0 = off)")->capture_default_str();
+    cmd->add_option("--outlier-neighbours", options->outlier_neighbours, "Statistical outlier removal k (0 = off)")->capture_default_str();
+    cmd->add_flag("--organized", options->organized, "Keep the image grid (NaN where invalid)");
+    cmd->add_option("--out", *out, "cloud.pcd or cloud.ply")->required();
+    cmd->callback([=] {
+      const calibration::CameraModel cam = calibration::LoadCameraYaml(*camera);
+      const cv::Mat image = cv::imread(*depth, cv::IMREAD_ANYDEPTH);
+      if (image.empty()) throw std::invalid_argument(*depth + ": cannot read a depth image");
+      calibration::LiftOptions o = *options;
+      calibration::Pose X = calibration::Pose::Identity();
+      o.frame = "C";
+      if (!calib->empty()) {
+        X = calibration::LoadCalibrationYaml(*calib).X_BC;
+        o.frame = "B";
+      }
+      const PointCloud cloud = calibration::LiftDepth(image, cam, X, o);
+      calibration::SavePointCloud(cloud, *out);
+      std::printf("lifted %zu points (frame %s) to %s\n", cloud.size(), o.frame.c_str(), out->c_str());
+      *exit_code = 0;
+    });
+  }
+  // ---- scene ----
+  {
+    CLI::App* cmd = app.add_subcommand("scene", "Turn a cloud in B into the twin's scene: robot and floor removed, 2 cm obstacles");
+    auto cloud = std::make_shared<std::string>();
+    auto urdf = std::make_shared<std::string>();
+    auto joints = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    auto options = std::make_shared<twin::SceneOptions>();
+    cmd->add_option("--cloud", *cloud, "Point cloud in B (.pcd or .ply)")->required()->check(CLI::ExistingFile);
+    cmd->add_option("--urdf", *urdf, "Robot model for the self-filter (default: the Stretch)")->check(CLI::ExistingFile);
+    cmd->add_option("--joints", *joints, "The robot's joint state when the cloud was taken")->check(CLI::ExistingFile);
+    cmd->add_option("--resolution", options->resolution_m, "Obstacle voxel edge (m)")->capture_default_str();
+    cmd->add_option("--padding", options->self_filter_padding_m, "Self-filter padding (m)")->capture_default_str();
+    cmd->add_option("--out", *out, "scene.pcd or scene.ply")->required();
+    cmd->callback([=] {
+      const PointCloud in = calibration::LoadPointCloud(*cloud);
+      const RobotModel robot = LoadRobot(*urdf, {});
+      const Eigen::VectorXd q = StartPosture(robot, *joints);
+      const twin::Scene scene = twin::Scene::FromPoints(in.points, *options, &robot, &q);
+      PointCloud result;
+      result.frame = "B";
+      for (const auto& p : scene.obstacles()) result.points.push_back(p.cast<float>());
+      result.width = static_cast<int>(result.points.size());
+      calibration::SavePointCloud(result, *out);
+      const auto& s = scene.stats();
+      std::printf("%d points: %d on the robot, %d floor, %d cropped -> %d obstacle voxels of %.0f mm; wrote %s\n",
+                  s.input_points, s.robot_points, s.floor_points, s.cropped_points, s.obstacle_voxels,
+                  options->resolution_m * 1e3, out->c_str());
+      *exit_code = 0;
+    });
+  }
+  // ---- dry-run ----
+  {
+    CLI::App* cmd = app.add_subcommand("dry-run", "Screen samples in the twin: every trajectory checked before any reaches the robot");
+    auto scene_path = std::make_shared<std::string>();
+    auto urdf = std::make_shared<std::string>();
+    auto start = std::make_shared<std::string>();
+    auto samples = std::make_shared<std::string>();
+    auto prior = std::make_shared<std::string>();
+    auto count = std::make_shared<int>(30);
+    auto sigma = std::make_shared<std::string>("1");
+    auto seed = std::make_shared<std::uint64_t>(0);
+    auto out = std::make_shared<std::string>();
+    auto picture = std::make_shared<std::string>();
+    auto image = std::make_shared<std::string>();
+    auto calib = std::make_shared<std::string>();
+    auto screen_options = std::make_shared<twin::ScreenOptions>();
+    cmd->add_option("--scene", *scene_path, "Scene cloud in B (.pcd or .ply)")->required()->check(CLI::ExistingFile);
+    cmd->add_option("--urdf", *urdf, "Robot model (default: the Stretch)")->check(CLI::ExistingFile);
+    cmd->add_option("--start", *start, "joints.yaml of the start posture")->check(CLI::ExistingFile);
+    auto* s_opt = cmd->add_option("--samples", *samples, "samples.jsonl: {\"psi\": [13]} per line")->check(CLI::ExistingFile);
+    auto* p_opt = cmd->add_option("--prior", *prior, "prior.yaml (psi: 13 numbers): draw residuals around it")->check(CLI::ExistingFile);
+    s_opt->excludes(p_opt);
+    cmd->add_option("--count", *count, "With --prior: how many samples")->capture_default_str();
+    cmd->add_option("--sigma", *sigma, "With --prior: 1σ of the residual in the learner's units (0.05 m, 0.3 rad, 0.5); one number or 13")->capture_default_str();
+    cmd->add_option("--seed", *seed, "With --prior: seed of the draws")->capture_default_str();
+    cmd->add_option("--clearance", screen_options->clearance_m, "Scene clearance (m)")->capture_default_str();
+    cmd->add_option("--contact-radius", screen_options->contact_radius_m, "Contact zone radius (m)")->capture_default_str();
+    cmd->add_option("--out", *out, "verdicts.jsonl")->required();
+    cmd->add_option("--picture", *picture, "Folder for PNGs: top-down view, and the camera view with --image and --calibration");
+    cmd->add_option("--image", *image, "Camera image to draw the trajectories on")->check(CLI::ExistingFile);
+    cmd->add_option("--calibration", *calib, "calibration.yaml (X_BC, intrinsics) for the camera view")->check(CLI::ExistingFile);
+    cmd->callback([=] {
+      if (samples->empty() && prior->empty()) throw std::invalid_argument("dry-run: give --samples or --prior");
+      const RobotModel robot = LoadRobot(*urdf, {});
+      const Eigen::VectorXd q0 = StartPosture(robot, *start);
+      const PointCloud cloud = calibration::LoadPointCloud(*scene_path);
+      const twin::Scene scene = twin::Scene::FromPoints(cloud.points, {});
+      const twin::StretchIk ik(robot);
+      const twin::Screen screen(robot, scene, *screen_options);
+      std::vector<Psi> psis;
+      if (!samples->empty()) {
+        psis = ReadSamples(*samples);
+      } else {
+        const Psi center = ReadPriorPsi(*prior);
+        std::vector<double> s = ParseList(*sigma, "--sigma");
+        if (s.size() == 1) s.assign(twin::kPsiSize, s[0]);
+        if (s.size() != static_cast<size_t>(twin::kPsiSize)) throw std::invalid_argument("--sigma: give 1 or 13 numbers");
+        if (*count < 1) throw std::invalid_argument("--count must be >= 1");
+        const auto scale = twin::DefaultPsiScale();
+        std::mt19937_64 rng(*seed);
+        std::normal_distribution<double> n(0.0, 1.0);
+        for (int i = 0; i < *count; ++i) {
+          Psi d;
+          for (int k = 0; k < twin::kPsiSize; ++k) d.v[k] = n(rng) * s[k] * scale[k];
+          psis.push_back(center + d);
+        }
+      }
+      std::vector<twin::Trajectory> trajectories;
+      std::vector<twin::Verdict> verdicts;
+      Progress progress("screening", static_cast<int>(psis.size()));
+      std::string lines;
+      std::map<std::string, int> by_reason;
+      std::printf("%5s  %-16s %5s  %-28s %s\n", "index", "verdict", "step", "link", "detail");
+      for (size_t i = 0; i < psis.size(); ++i) {
+        trajectories.push_back(twin::MakeTrajectory(robot, ik, q0, psis[i]));
+        verdicts.push_back(screen.Check(trajectories.back()));
+        const twin::Verdict& v = verdicts.back();
+        ++by_reason[v.reason];
+        nlohmann::ordered_json j;
+        j["index"] = i;
+        j["ok"] = v.ok;
+        j["reason"] = v.reason;
+        j["step"] = v.step;
+        j["link"] = v.link;
+        if (v.obstacle_B) j["obstacle"] = {v.obstacle_B->x(), v.obstacle_B->y(), v.obstacle_B->z()};
+        if (!v.detail.empty()) j["detail"] = v.detail;
+        lines += j.dump() + "\n";
+        std::printf("%5zu  %-16s %5d  %-28s %s\n", i, v.reason.c_str(), v.step, v.link.c_str(), v.detail.c_str());
+        progress.Update(static_cast<int>(i + 1));
+      }
+      {
+        const fs::path p(*out);
+        if (p.has_parent_path()) fs::create_directories(p.parent_path());
+        std::ofstream f(p);
+        if (!f) throw std::runtime_error(*out + ": cannot write");
+        f << lines;
+      }
+      std::printf("summary: %zu samples:", psis.size());
+      for (const auto& [reason, n] : by_reason) std::printf("  %s %d", reason.c_str(), n);
+      std::printf("\nwrote %s\n", out->c_str());
+      if (!picture->empty()) {
+        std::optional<DryRunCamera> camera;
+        if (!image->empty() || !calib->empty()) {
+          if (image->empty() || calib->empty()) throw std::invalid_argument("--image and --calibration go together");
+          const auto stored = calibration::LoadCalibrationYaml(*calib);
+          camera = DryRunCamera{cv::imread(*image, cv::IMREAD_COLOR), stored.camera, stored.X_BC};
+          if (camera->image.empty()) throw std::invalid_argument(*image + ": cannot read an image");
+        }
+        for (const auto& path : DrawDryRunPictures(robot, q0, scene, trajectories, verdicts, camera, *picture)) {
+          std::printf("wrote %s\n", path.c_str());
+        }
+      }
+      *exit_code = 0;
+    });
+  }
+}
+
+}  // namespace whirl::apps

@@ -1,0 +1,105 @@
+#include "whirl/twin/trajectory.h"
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+namespace whirl::twin {
+namespace {
+
+struct Fixture {
+  RobotModel robot =
+      RobotModel::LoadUrdf(std::filesystem::path(WHIRL_SOURCE_DIR) / "assets/stretch/stretch.urdf");
+  StretchIk ik{robot};
+  Eigen::VectorXd q_start = Start();
+  Eigen::VectorXd Start() const {
+    Eigen::VectorXd q = robot.ZeroPositions();
+    q[robot.joints()[robot.JointIndex("joint_lift")].q_index] = 0.6;
+    q[robot.joints()[robot.JointIndex("joint_arm")].q_index] = 0.05;
+    return q;
+  }
+  // A drawer pull: grasp at the handle, pull 20 cm towards the robot (+y, since the arm reaches
+  // along -y), gripper closed.
+  Psi DrawerPull() const {
+    const Eigen::Vector3d g = ik.GraspOf(q_start).p_BG;
+    const Eigen::Vector3d w_int = g + Eigen::Vector3d(0.05, -0.25, 0.1);
+    Psi psi;
+    const Eigen::Vector3d mid = w_int + Eigen::Vector3d(0, 0.1, 0);
+    const Eigen::Vector3d end = w_int + Eigen::Vector3d(0, 0.2, 0);
+    psi.v = {w_int.x(), w_int.y(), w_int.z(), mid.x(), mid.y(), mid.z(), end.x(), end.y(), end.z(),
+             0.0, 0.0, 0.0, 1.0};
+    return psi;
+  }
+};
+
+TEST(TrajectoryTest, FollowsTheFourSegmentsOfDesignMd) {
+  const Fixture f;
+  const Psi psi = f.DrawerPull();
+  const Trajectory t = MakeTrajectory(f.robot, f.ik, f.q_start, psi);
+  ASSERT_FALSE(t.ik_failure) << *t.ik_failure;
+  ASSERT_GT(t.steps.size(), 40u);
+  // Starts and ends at the start posture.
+  EXPECT_NEAR((t.steps.front().q - f.q_start).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((t.steps.back().q - f.q_start).norm(), 0.0, 1e-9);
+  // The pre-contact point is 10 cm back from w_interaction along the pointing direction (-y at
+  // zero wrist yaw): so at +y of it.
+  EXPECT_NEAR((t.waypoints[0] - (psi.w_interaction() + Eigen::Vector3d(0, 0.10, 0))).norm(), 0.0, 1e-6);
+  // Segments in order, gripper closed exactly during the interaction (after the closing dwell).
+  int last_segment = 1;
+  bool reached_contact = false;
+  for (size_t i = 1; i < t.steps.size(); ++i) {
+    const TrajectoryStep& s = t.steps[i];
+    EXPECT_GE(static_cast<int>(s.segment), last_segment);
+    last_segment = static_cast<int>(s.segment);
+    if (s.segment == Segment::kInteraction) {
+      EXPECT_TRUE(s.gripper_closed);
+    }
+    if (s.segment == Segment::kToPreContact) {
+      EXPECT_FALSE(s.gripper_closed);
+    }
+    reached_contact |= (s.p_BG - psi.w_interaction()).norm() < 1e-9;
+    // Step limits: <= 1 cm of grasp-centre motion and <= 2 degrees of revolute motion.
+    EXPECT_LE((s.p_BG - t.steps[i - 1].p_BG).norm(), 0.01 + 1e-9) << "step " << i;
+    EXPECT_GE(s.t_s, t.steps[i - 1].t_s);
+  }
+  EXPECT_TRUE(reached_contact);
+  // The commanded grasp centre is where FK puts it.
+  for (const TrajectoryStep& s : t.steps) {
+    EXPECT_NEAR((f.ik.GraspOf(s.q).p_BG - s.p_BG).norm(), 0.0, 1e-9);
+  }
+  // Timing from the default speeds: the 20 cm pull at <= 0.14 m/s of arm takes >= 1.4 s.
+  double pull_time = 0;
+  for (size_t i = 1; i < t.steps.size(); ++i) {
+    if (t.steps[i].segment == Segment::kInteraction) pull_time += t.steps[i].t_s - t.steps[i - 1].t_s;
+  }
+  EXPECT_GE(pull_time, 0.2 / 0.14 - 1e-6);
+}
+
+TEST(TrajectoryTest, DeterministicAndValidated) {
+  const Fixture f;
+  const Trajectory a = MakeTrajectory(f.robot, f.ik, f.q_start, f.DrawerPull());
+  const Trajectory b = MakeTrajectory(f.robot, f.ik, f.q_start, f.DrawerPull());
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  for (size_t i = 0; i < a.steps.size(); ++i) EXPECT_EQ(a.steps[i].q, b.steps[i].q);
+  TrajectoryOptions bad;
+  bad.max_step_m = 0;
+  EXPECT_THROW(MakeTrajectory(f.robot, f.ik, f.q_start, f.DrawerPull(), bad), std::invalid_argument);
+  EXPECT_THROW(MakeTrajectory(f.robot, f.ik, Eigen::VectorXd::Zero(2), f.DrawerPull()),
+               std::invalid_argument);
+}
+
+TEST(PsiTest, FromVectorNamesTheProblem) {
+  EXPECT_THROW(Psi::FromVector(std::vector<double>(12, 0.0), "samples.jsonl:3"), std::invalid_argument);
+  try {
+    Psi::FromVector(std::vector<double>(12, 0.0), "samples.jsonl:3");
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("samples.jsonl:3: psi must have 13 numbers, got 12"),
+              std::string::npos);
+  }
+  std::vector<double> v(13, 0.0);
+  v[4] = NAN;
+  EXPECT_THROW(Psi::FromVector(v, "x"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace whirl::twin

@@ -1,0 +1,16 @@
+add_library(whirl_twin
+  src/action.cc
+  src/collision_geometry.cc
+  src/mesh_loader.cc
+  src/robot_model.cc
+  src/scene.cc
+  src/screen.cc
+  src/stretch_ik.cc
+  src/trajectory.cc
+)
+add_library(whirl::twin ALIAS whirl_twin)
+target_include_directories(whirl_twin PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(whirl_twin
+  PUBLIC whirl::calibration Eigen3::Eigen
+  PRIVATE whirl::bullet urdfdom::urdfdom_model assimp::assimp yaml-cpp)

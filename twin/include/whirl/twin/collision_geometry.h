@@ -1,0 +1,39 @@
+#pragma once
+/// @file Point-to-shape distances for the robot's collision shapes, used by the self-filter and
+/// the screen. Distances are Euclidean for boxes, cylinders and spheres; for convex hulls the
+/// largest plane distance, which never exceeds the true distance outside the hull (a safe bound).
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "whirl/twin/robot_model.h"
+
+namespace whirl::twin {
+
+/// A collision shape prepared for distance queries: hull planes computed, bounding sphere known.
+struct ShapeGeometry {
+  CollisionShape::Kind kind = CollisionShape::Kind::kBox;
+  Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  // box; cylinder (r, r, half length)
+  double radius = 0.0;                                     // sphere, cylinder
+  std::vector<Eigen::Vector4d> planes;                     // hull: n . p <= d, n unit
+  Pose X_LS = Pose::Identity();
+  /// Bounding sphere in the link frame.
+  Eigen::Vector3d centre_L = Eigen::Vector3d::Zero();
+  double bounding_radius = 0.0;
+
+  /// Signed distance (m) from p_S (in the shape frame) to the shape; negative inside.
+  double SignedDistance(const Eigen::Vector3d& p_S) const;
+};
+
+ShapeGeometry PrepareShape(const CollisionShape& shape);
+
+/// Every link's prepared shapes, in RobotModel::links() order.
+std::vector<std::vector<ShapeGeometry>> PrepareRobotGeometry(const RobotModel& model);
+
+/// Signed distance from a point in B to a link with pose X_BL (min over its shapes; +inf when the
+/// link has no collision shapes).
+double LinkSignedDistance(const std::vector<ShapeGeometry>& shapes, const Pose& X_BL,
+                          const Eigen::Vector3d& p_B);
+
+}  // namespace whirl::twin

@@ -1,0 +1,350 @@
+#include "whirl/twin/screen.h"
+
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include <BulletCollision/CollisionShapes/btBoxShape.h>
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <BulletCollision/CollisionShapes/btCylinderShape.h>
+#include <BulletCollision/CollisionShapes/btSphereShape.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkEpaPenetrationDepthSolver.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkPairDetector.h>
+#include <BulletCollision/NarrowPhaseCollision/btPointCollector.h>
+#include <BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
+
+#include "whirl/twin/collision_geometry.h"
+
+namespace whirl::twin {
+namespace {
+
+btTransform ToBullet(const Pose& X) {
+  const Eigen::Matrix3d& R = X.linear();
+  btMatrix3x3 basis(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
+  const Eigen::Vector3d t = X.translation();
+  return btTransform(basis, btVector3(t.x(), t.y(), t.z()));
+}
+
+std::unique_ptr<btConvexShape> MakeBulletShape(const CollisionShape& s) {
+  std::unique_ptr<btConvexShape> out;
+  switch (s.kind) {
+    case CollisionShape::Kind::kBox:
+      out = std::make_unique<btBoxShape>(btVector3(s.size.x() / 2, s.size.y() / 2, s.size.z() / 2));
+      break;
+    case CollisionShape::Kind::kCylinder:
+      out = std::make_unique<btCylinderShapeZ>(btVector3(s.size.x(), s.size.x(), s.size.y() / 2));
+      break;
+    case CollisionShape::Kind::kSphere:
+      return std::make_unique<btSphereShape>(s.size.x());
+    case CollisionShape::Kind::kConvexHull: {
+      auto hull = std::make_unique<btConvexHullShape>();
+      for (const auto& v : s.hull_vertices) hull->addPoint(btVector3(v.x(), v.y(), v.z()), false);
+      hull->recalcLocalAabb();
+      out = std::move(hull);
+      break;
+    }
+  }
+  out->setMargin(0.0);
+  return out;
+}
+
+}  // namespace
+
+struct Screen::Impl {
+  std::vector<std::vector<ShapeGeometry>> geometry;                  // per link
+  std::vector<std::vector<std::unique_ptr<btConvexShape>>> bullet;  // per link, per shape
+  std::vector<bool> is_gripper;
+  Eigen::VectorXd max_speed;  // per position, +inf when unlimited
+  int q_base_x = -1, q_lift = -1;
+  std::vector<int> q_arm;
+  mutable std::vector<Pose> X_BL;
+
+  // Signed distance between two convex shapes (GJK; EPA when they overlap).
+  static double ShapeDistance(const btConvexShape* a, const btTransform& Xa, const btConvexShape* b,
+                              const btTransform& Xb) {
+    btVoronoiSimplexSolver simplex;
+    btGjkEpaPenetrationDepthSolver epa;
+    btGjkPairDetector gjk(a, b, &simplex, &epa);
+    btGjkPairDetector::ClosestPointInput input;
+    input.m_transformA = Xa;
+    input.m_transformB = Xb;
+    btPointCollector result;
+    gjk.getClosestPoints(input, result, nullptr);
+    return result.m_hasResult ? result.m_distance : 0.0;
+  }
+
+  double LinkLinkDistance(int a, int b, double stop_below) const {
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < geometry[a].size(); ++i) {
+      const Pose Xa = X_BL[a] * geometry[a][i].X_LS;
+      const Eigen::Vector3d ca = X_BL[a] * geometry[a][i].centre_L;
+      for (size_t j = 0; j < geometry[b].size(); ++j) {
+        const Eigen::Vector3d cb = X_BL[b] * geometry[b][j].centre_L;
+        const double bound = (ca - cb).norm() - geometry[a][i].bounding_radius -
+                             geometry[b][j].bounding_radius;
+        if (bound >= stop_below) {
+          best = std::min(best, bound);
+          continue;
+        }
+        const double d = ShapeDistance(bullet[a][i].get(), ToBullet(Xa), bullet[b][j].get(),
+                                       ToBullet(X_BL[b] * geometry[b][j].X_LS));
+        best = std::min(best, d);
+        if (best < stop_below) return best;
+      }
+    }
+    return best;
+  }
+};
+
+bool ScreenOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& reason) {
+    if (why != nullptr) *why = reason;
+    return false;
+  };
+  if (workspace_B.isEmpty()) return fail("workspace box is empty");
+  if (!(clearance_m >= 0) || !(self_clearance_m >= 0)) return fail("clearances must be >= 0");
+  if (!(contact_radius_m >= 0)) return fail("contact_radius_m must be >= 0");
+  for (const auto& [name, v] : max_speeds) {
+    if (!(v > 0)) return fail("max speed of " + name + " must be > 0");
+  }
+  return true;
+}
+
+Screen::Screen(const RobotModel& robot, const Scene& scene, const ScreenOptions& options)
+    : robot_(robot), scene_(scene), options_(options), impl_(std::make_unique<Impl>()) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("screen options: " + why);
+  Impl& m = *impl_;
+  const int num_links = static_cast<int>(robot.links().size());
+  m.geometry = PrepareRobotGeometry(robot);
+  m.bullet.resize(num_links);
+  for (int l = 0; l < num_links; ++l) {
+    for (const CollisionShape& s : robot.links()[l].collisions) m.bullet[l].push_back(MakeBulletShape(s));
+  }
+  m.X_BL.resize(num_links);
+  // Gripper links: the subtree below the gripper root joint's child.
+  m.is_gripper.assign(num_links, false);
+  if (robot.HasJoint(options.gripper_root_joint)) {
+    m.is_gripper[robot.joints()[robot.JointIndex(options.gripper_root_joint)].child_link] = true;
+    for (int l : robot.topological_order()) {
+      const int pj = robot.links()[l].parent_joint;
+      if (pj >= 0 && m.is_gripper[robot.joints()[pj].parent_link]) m.is_gripper[l] = true;
+    }
+  }
+  m.max_speed = Eigen::VectorXd::Constant(robot.num_positions(), std::numeric_limits<double>::infinity());
+  for (const Joint& j : robot.joints()) {
+    if (j.q_index < 0) continue;
+    const auto it = options.max_speeds.find(j.name);
+    for (int k = 0; k < j.num_positions(); ++k) {
+      if (it != options.max_speeds.end()) m.max_speed[j.q_index + k] = it->second;
+    }
+  }
+  if (robot.HasJoint("translate_mobile_base")) m.q_base_x = robot.joints()[robot.JointIndex("translate_mobile_base")].q_index;
+  if (robot.HasJoint("joint_lift")) m.q_lift = robot.joints()[robot.JointIndex("joint_lift")].q_index;
+  for (const char* name : {"joint_arm", "joint_arm_l0", "joint_arm_l1", "joint_arm_l2", "joint_arm_l3"}) {
+    if (robot.HasJoint(name)) m.q_arm.push_back(robot.joints()[robot.JointIndex(name)].q_index);
+  }
+
+  // Self-collision pairs: not adjacent, and not in contact in every sampled configuration.
+  std::vector<std::pair<int, int>> candidates;
+  for (int a = 0; a < num_links; ++a) {
+    for (int b = a + 1; b < num_links; ++b) {
+      if (m.geometry[a].empty() || m.geometry[b].empty() || robot.AreAdjacent(a, b)) continue;
+      candidates.emplace_back(a, b);
+    }
+  }
+  std::vector<int> touching(candidates.size(), 0);
+  std::mt19937_64 rng(20221);
+  constexpr int kSamples = 200;
+  for (int s = 0; s < kSamples; ++s) {
+    Eigen::VectorXd q = robot.ZeroPositions();
+    for (const Joint& j : robot.joints()) {
+      if (j.q_index < 0) continue;
+      for (int k = 0; k < j.num_positions(); ++k) {
+        const double lo = std::isfinite(j.lower) ? j.lower : -M_PI;
+        const double hi = std::isfinite(j.upper) ? j.upper : M_PI;
+        q[j.q_index + k] = std::uniform_real_distribution<double>(lo, hi)(rng);
+      }
+    }
+    robot.ForwardKinematics(q, &m.X_BL);
+    for (size_t p = 0; p < candidates.size(); ++p) {
+      touching[p] += m.LinkLinkDistance(candidates[p].first, candidates[p].second,
+                                        options.self_clearance_m) < options.self_clearance_m;
+    }
+  }
+  for (size_t p = 0; p < candidates.size(); ++p) {
+    if (touching[p] < kSamples) self_pairs_.push_back(candidates[p]);
+  }
+}
+
+Screen::~Screen() = default;
+
+Verdict Screen::CheckConfiguration(const Eigen::VectorXd& q, const TrajectoryStep* step,
+                                   const Eigen::Vector3d& w_interaction) const {
+  robot_.ForwardKinematics(q, &impl_->X_BL);
+  Verdict v = SelfCollisionAtCurrentPose();
+  if (!v.ok) return v;
+  return SceneCollisionAtCurrentPose(step, w_interaction);
+}
+
+Verdict Screen::SelfCollisionAtCurrentPose() const {
+  const Impl& m = *impl_;
+  Verdict v;
+  for (const auto& [a, b] : self_pairs_) {
+    const double d = m.LinkLinkDistance(a, b, options_.self_clearance_m);
+    if (d < options_.self_clearance_m) {
+      v.ok = false;
+      v.reason = "self_collision";
+      v.link = robot_.links()[a].name + "/" + robot_.links()[b].name;
+      std::ostringstream msg;
+      msg.precision(3);
+      msg << "links " << v.link << " are " << d * 1e3 << " mm apart (clearance "
+          << options_.self_clearance_m * 1e3 << " mm)";
+      v.detail = msg.str();
+      return v;
+    }
+  }
+  return v;
+}
+
+Verdict Screen::SceneCollisionAtCurrentPose(const TrajectoryStep* step,
+                                            const Eigen::Vector3d& w_interaction) const {
+  const Impl& m = *impl_;
+  Verdict v;
+  const double clearance = options_.clearance_m;
+  const double r2 = options_.contact_radius_m * options_.contact_radius_m;
+  // The contact zone applies at the end of segment 2 (the approach's last contact_radius_m,
+  // where the fingers must come close to the object) and throughout segment 3.
+  const bool contact =
+      step != nullptr &&
+      (step->contact_allowed ||
+       (step->segment == Segment::kApproach &&
+        (step->p_BG - w_interaction).squaredNorm() <= r2));
+  for (int l : robot_.topological_order()) {
+    const auto& shapes = m.geometry[l];
+    const bool exempt_link = contact && m.is_gripper[l];
+    for (const ShapeGeometry& g : shapes) {
+      const Eigen::Vector3d c = m.X_BL[l] * g.centre_L;
+      const double reach = g.bounding_radius + clearance;
+      if (scene_.DistanceLowerBound(c) > reach) continue;
+      const Pose X_SB = (m.X_BL[l] * g.X_LS).inverse();
+      std::optional<Eigen::Vector3d> hit;
+      double hit_distance = 0;
+      scene_.AnyObstacleNear(c, reach, [&](const Eigen::Vector3d& p) {
+        if (exempt_link && ((p - w_interaction).squaredNorm() <= r2 ||
+                            (p - step->p_BG).squaredNorm() <= r2)) {
+          return false;
+        }
+        const double d = g.SignedDistance(X_SB * p);
+        if (d < clearance) {
+          hit = p;
+          hit_distance = d;
+          return true;
+        }
+        return false;
+      });
+      if (hit) {
+        v.ok = false;
+        v.reason = "scene_collision";
+        v.link = robot_.links()[l].name;
+        v.obstacle_B = *hit;
+        std::ostringstream msg;
+        msg.precision(3);
+        msg << v.link << " is " << hit_distance * 1e3 << " mm from the scene point [" << hit->x()
+            << ", " << hit->y() << ", " << hit->z() << "] (clearance " << clearance * 1e3 << " mm)";
+        v.detail = msg.str();
+        return v;
+      }
+    }
+  }
+  return v;
+}
+
+Verdict Screen::Check(const Trajectory& traj) const {
+  const Impl& m = *impl_;
+  Verdict v;
+  auto fail = [&](const char* reason, int step, const std::string& link, const std::string& detail) {
+    v.ok = false;
+    v.reason = reason;
+    v.step = step;
+    v.link = link;
+    v.detail = detail;
+    return v;
+  };
+  // 1. workspace
+  for (size_t w = 0; w < traj.waypoints.size(); ++w) {
+    if (!options_.workspace_B.contains(traj.waypoints[w])) {
+      static const char* names[] = {"pre-contact", "w_interaction", "w_mid", "w_end", "retract"};
+      std::ostringstream msg;
+      msg.precision(3);
+      const Eigen::Vector3d& p = traj.waypoints[w];
+      msg << (w < 5 ? names[w] : "waypoint") << " [" << p.x() << ", " << p.y() << ", " << p.z()
+          << "] is outside the workspace box";
+      return fail("workspace", -1, "", msg.str());
+    }
+  }
+  // 2. ik
+  if (traj.ik_failure) return fail("ik", traj.ik_failure_step, "", *traj.ik_failure);
+  // 3. joint limits
+  for (size_t s = 0; s < traj.steps.size(); ++s) {
+    for (const Joint& j : robot_.joints()) {
+      if (j.q_index < 0) continue;
+      for (int k = 0; k < j.num_positions(); ++k) {
+        const double x = traj.steps[s].q[j.q_index + k];
+        if (x < j.lower - 1e-9 || x > j.upper + 1e-9) {
+          std::ostringstream msg;
+          msg.precision(4);
+          msg << j.name << " = " << x << " outside " << j.lower << " .. " << j.upper;
+          return fail("joint_limit", static_cast<int>(s), j.name, msg.str());
+        }
+      }
+    }
+  }
+  // 4. velocity
+  for (size_t s = 1; s < traj.steps.size(); ++s) {
+    const double dt = traj.steps[s].t_s - traj.steps[s - 1].t_s;
+    const Eigen::VectorXd dq = traj.steps[s].q - traj.steps[s - 1].q;
+    for (const Joint& j : robot_.joints()) {
+      if (j.q_index < 0) continue;
+      for (int k = 0; k < j.num_positions(); ++k) {
+        const int i = j.q_index + k;
+        double limit = m.max_speed[i];
+        if (i == m.q_base_x) {
+          double arm = 0;
+          for (int a : m.q_arm) arm += traj.steps[s].q[a];
+          if ((m.q_lift >= 0 && traj.steps[s].q[m.q_lift] >= 0.3) || arm >= 0.03) {
+            limit = std::min(limit, options_.base_speed_unstowed);
+          }
+        }
+        if (std::abs(dq[i]) > limit * dt + 1e-9) {
+          std::ostringstream msg;
+          msg.precision(3);
+          msg << j.name << " moves at " << (dt > 0 ? std::abs(dq[i]) / dt : INFINITY)
+              << " (limit " << limit << ")";
+          return fail("velocity", static_cast<int>(s), j.name, msg.str());
+        }
+      }
+    }
+  }
+  // 5 and 6: self, then scene collisions, over the whole trajectory in that order.
+  for (size_t s = 0; s < traj.steps.size(); ++s) {
+    robot_.ForwardKinematics(traj.steps[s].q, &m.X_BL);
+    Verdict c = SelfCollisionAtCurrentPose();
+    if (!c.ok) {
+      c.step = static_cast<int>(s);
+      return c;
+    }
+  }
+  for (size_t s = 0; s < traj.steps.size(); ++s) {
+    robot_.ForwardKinematics(traj.steps[s].q, &m.X_BL);
+    Verdict c = SceneCollisionAtCurrentPose(&traj.steps[s], traj.w_interaction);
+    if (!c.ok) {
+      c.step = static_cast<int>(s);
+      return c;
+    }
+  }
+  return v;
+}
+
+}  // namespace whirl::twin
