@@ -109,7 +109,7 @@ void DrawRobotPicture(const twin::RobotModel& robot, const Eigen::VectorXd& q, c
   DrawRobot(canvas, robot, q, side, cv::Scalar(230, 180, 120), cv::Scalar(120, 80, 40));
   DrawRobot(canvas, robot, q, top, cv::Scalar(230, 180, 120), cv::Scalar(120, 80, 40));
   cv::line(canvas, {520, 0}, {520, 520}, cv::Scalar(200, 200, 200), 1);
-  Label(canvas, robot.name() + ": side view (from +x of B; y to the left, z up)", {10, 20});
+  Label(canvas, robot.name() + ": side view from behind (-x of B): y to the left, z up", {10, 20});
   Label(canvas, "top view (x up, y to the left); 1 m = 300 px", {530, 20});
   WritePng(path, canvas);
 }

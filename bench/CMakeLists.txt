@@ -12,3 +12,7 @@ target_link_libraries(bench_tag_detection PRIVATE whirl::calibration opencv_core
 
 add_executable(bench_lifting bench_lifting.cc)
 target_link_libraries(bench_lifting PRIVATE whirl::calibration benchmark::benchmark opencv_core)
+
+add_executable(bench_screen bench_screen.cc)
+target_link_libraries(bench_screen PRIVATE whirl::twin whirl::calibration benchmark::benchmark)
+target_compile_definitions(bench_screen PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -23,6 +23,7 @@ add_test(NAME cli.calibrate
 set_tests_properties(cli.calibrate PROPERTIES TIMEOUT 600)
 
 add_executable(twin_tests
+  twin/collision_geometry_test.cc
   twin/robot_model_test.cc
   twin/scene_test.cc
   twin/screen_test.cc

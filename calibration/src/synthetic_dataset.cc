@@ -74,7 +74,7 @@ Scene KitchenScene() {
   Scene s;
   s.boxes.push_back({{-0.9, -1.55, 0.0}, {0.45, -1.0, 0.9}, 0.68});     // counter
   s.boxes.push_back({{-0.2865, -0.18, 0.0}, {0.0585, 0.18, 0.171}, 0.15});  // base
-  s.boxes.push_back({{-0.124, 0.116, 0.065}, {-0.086, 0.154, 1.35}, 0.2});  // mast
+  s.boxes.push_back({{-0.086, 0.116, 0.065}, {-0.048, 0.154, 1.35}, 0.2});  // mast (stretch.md)
   return s;
 }
 

@@ -96,7 +96,7 @@ TEST(SceneTest, SelfFilterRemovesTheRobot) {
         }
         const Eigen::Vector3d p_B =
             X_BL[l] * (g.centre_L + inside * dir) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
-        if (p_B.z() < 0.03) continue;  // below the floor band: not the self-filter's job
+        if (p_B.z() < SceneOptions{}.floor_height_m) continue;  // the floor band: not the self-filter's job
         robot_points.push_back(p_B.cast<float>());
       }
     }

@@ -8,6 +8,36 @@
 
 namespace whirl::twin {
 
+namespace {
+
+// Boundary cells of a box of half extents h centred at c (shape frame), as spheres.
+std::vector<Eigen::Vector4d> CoverBox(const Eigen::Vector3d& c, const Eigen::Vector3d& h) {
+  Eigen::Vector3i n;
+  Eigen::Vector3d cell;
+  for (int a = 0; a < 3; ++a) {
+    n[a] = std::max(1, static_cast<int>(std::ceil(2 * h[a] / kCoverCellM - 1e-9)));
+    cell[a] = 2 * h[a] / n[a];
+  }
+  const double r = 0.5 * cell.norm();
+  std::vector<Eigen::Vector4d> out;
+  for (int i = 0; i < n.x(); ++i) {
+    for (int j = 0; j < n.y(); ++j) {
+      for (int k = 0; k < n.z(); ++k) {
+        const bool boundary = i == 0 || j == 0 || k == 0 || i == n.x() - 1 || j == n.y() - 1 ||
+                              k == n.z() - 1;
+        if (!boundary) continue;
+        const Eigen::Vector3d p = c - h + Eigen::Vector3d((i + 0.5) * cell.x(), (j + 0.5) * cell.y(), (k + 0.5) * cell.z());
+        out.emplace_back(p.x(), p.y(), p.z(), r);
+      }
+    }
+  }
+  return out;
+}
+
+ShapeGeometry PrepareShapeNoCover(const CollisionShape& shape);
+
+}  // namespace
+
 double ShapeGeometry::SignedDistance(const Eigen::Vector3d& p) const {
   switch (kind) {
     case CollisionShape::Kind::kBox: {
@@ -34,6 +64,32 @@ double ShapeGeometry::SignedDistance(const Eigen::Vector3d& p) const {
 }
 
 ShapeGeometry PrepareShape(const CollisionShape& shape) {
+  ShapeGeometry g = PrepareShapeNoCover(shape);
+  // The cover, in the shape frame first, then in the link frame.
+  std::vector<Eigen::Vector4d> cover;
+  switch (g.kind) {
+    case CollisionShape::Kind::kSphere:
+      cover.emplace_back(0, 0, 0, g.radius);
+      break;
+    case CollisionShape::Kind::kConvexHull: {
+      Eigen::AlignedBox3d box;
+      for (const auto& v : shape.hull_vertices) box.extend(v);
+      cover = CoverBox(box.center(), box.sizes() / 2);
+      break;
+    }
+    default:
+      cover = CoverBox(Eigen::Vector3d::Zero(), g.half_extents);
+  }
+  for (const auto& c : cover) {
+    const Eigen::Vector3d p = g.X_LS * c.head<3>();
+    g.cover_L.emplace_back(p.x(), p.y(), p.z(), c[3]);
+  }
+  return g;
+}
+
+namespace {
+
+ShapeGeometry PrepareShapeNoCover(const CollisionShape& shape) {
   ShapeGeometry g;
   g.kind = shape.kind;
   g.X_LS = shape.X_LS;
@@ -91,6 +147,32 @@ ShapeGeometry PrepareShape(const CollisionShape& shape) {
     }
   }
   return g;
+}
+
+
+}  // namespace
+
+bool BoxesSeparated(const Eigen::Vector3d& half_a, const Pose& X_a, const Eigen::Vector3d& half_b,
+                    const Pose& X_b, double margin) {
+  const Eigen::Vector3d ha = half_a.array() + margin / 2, hb = half_b.array() + margin / 2;
+  const Eigen::Matrix3d R = X_a.linear().transpose() * X_b.linear();  // b's axes in a
+  const Eigen::Vector3d t = X_a.linear().transpose() * (X_b.translation() - X_a.translation());
+  Eigen::Matrix3d absR = R.cwiseAbs().array() + 1e-9;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(t[i]) > ha[i] + absR.row(i).dot(hb)) return true;
+  }
+  for (int j = 0; j < 3; ++j) {
+    if (std::abs(t.dot(R.col(j))) > absR.col(j).dot(ha) + hb[j]) return true;
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double ra = ha[i1] * absR(i2, j) + ha[i2] * absR(i1, j);
+      const double rb = hb[j1] * absR(i, j2) + hb[j2] * absR(i, j1);
+      if (std::abs(t[i2] * R(i1, j) - t[i1] * R(i2, j)) > ra + rb) return true;
+    }
+  }
+  return false;
 }
 
 std::vector<std::vector<ShapeGeometry>> PrepareRobotGeometry(const RobotModel& model) {

@@ -74,22 +74,38 @@ struct Screen::Impl {
     return result.m_hasResult ? result.m_distance : 0.0;
   }
 
+  // Bounding-sphere centres of every link's shapes in B, for the pose in X_BL.
+  mutable std::vector<std::vector<Eigen::Vector3d>> centres_B;
+  void UpdateCentres() const {
+    for (size_t l = 0; l < geometry.size(); ++l) {
+      for (size_t i = 0; i < geometry[l].size(); ++i) centres_B[l][i] = X_BL[l] * geometry[l][i].centre_L;
+    }
+  }
+
+  static bool IsBoxLike(const ShapeGeometry& g) {
+    return g.kind == CollisionShape::Kind::kBox || g.kind == CollisionShape::Kind::kCylinder;
+  }
+
+  // Distance between two links' shapes (centres_B up to date), or any value >= stop_below once
+  // they are known to be at least that far apart.
   double LinkLinkDistance(int a, int b, double stop_below) const {
     double best = std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < geometry[a].size(); ++i) {
-      const Pose Xa = X_BL[a] * geometry[a][i].X_LS;
-      const Eigen::Vector3d ca = X_BL[a] * geometry[a][i].centre_L;
+      const ShapeGeometry& ga = geometry[a][i];
       for (size_t j = 0; j < geometry[b].size(); ++j) {
-        const Eigen::Vector3d cb = X_BL[b] * geometry[b][j].centre_L;
-        const double bound = (ca - cb).norm() - geometry[a][i].bounding_radius -
-                             geometry[b][j].bounding_radius;
+        const ShapeGeometry& gb = geometry[b][j];
+        const double bound = (centres_B[a][i] - centres_B[b][j]).norm() - ga.bounding_radius - gb.bounding_radius;
         if (bound >= stop_below) {
           best = std::min(best, bound);
           continue;
         }
-        const double d = ShapeDistance(bullet[a][i].get(), ToBullet(Xa), bullet[b][j].get(),
-                                       ToBullet(X_BL[b] * geometry[b][j].X_LS));
-        best = std::min(best, d);
+        const Pose Xa = X_BL[a] * ga.X_LS, Xb = X_BL[b] * gb.X_LS;
+        // Boxes (and the boxes around cylinders) separated by the margin need no GJK.
+        if (IsBoxLike(ga) && IsBoxLike(gb) && BoxesSeparated(ga.half_extents, Xa, gb.half_extents, Xb, stop_below)) {
+          best = std::min(best, stop_below);
+          continue;
+        }
+        best = std::min(best, ShapeDistance(bullet[a][i].get(), ToBullet(Xa), bullet[b][j].get(), ToBullet(Xb)));
         if (best < stop_below) return best;
       }
     }
@@ -123,6 +139,8 @@ Screen::Screen(const RobotModel& robot, const Scene& scene, const ScreenOptions&
     for (const CollisionShape& s : robot.links()[l].collisions) m.bullet[l].push_back(MakeBulletShape(s));
   }
   m.X_BL.resize(num_links);
+  m.centres_B.resize(num_links);
+  for (int l = 0; l < num_links; ++l) m.centres_B[l].resize(m.geometry[l].size());
   // Gripper links: the subtree below the gripper root joint's child.
   m.is_gripper.assign(num_links, false);
   if (robot.HasJoint(options.gripper_root_joint)) {
@@ -168,6 +186,7 @@ Screen::Screen(const RobotModel& robot, const Scene& scene, const ScreenOptions&
       }
     }
     robot.ForwardKinematics(q, &m.X_BL);
+    m.UpdateCentres();
     for (size_t p = 0; p < candidates.size(); ++p) {
       touching[p] += m.LinkLinkDistance(candidates[p].first, candidates[p].second,
                                         options.self_clearance_m) < options.self_clearance_m;
@@ -190,6 +209,7 @@ Verdict Screen::CheckConfiguration(const Eigen::VectorXd& q, const TrajectorySte
 
 Verdict Screen::SelfCollisionAtCurrentPose() const {
   const Impl& m = *impl_;
+  m.UpdateCentres();
   Verdict v;
   for (const auto& [a, b] : self_pairs_) {
     const double d = m.LinkLinkDistance(a, b, options_.self_clearance_m);
@@ -225,25 +245,31 @@ Verdict Screen::SceneCollisionAtCurrentPose(const TrajectoryStep* step,
     const auto& shapes = m.geometry[l];
     const bool exempt_link = contact && m.is_gripper[l];
     for (const ShapeGeometry& g : shapes) {
-      const Eigen::Vector3d c = m.X_BL[l] * g.centre_L;
-      const double reach = g.bounding_radius + clearance;
-      if (scene_.DistanceLowerBound(c) > reach) continue;
+      // Three levels: the bounding sphere against the distance field; then each covering sphere;
+      // only a covering sphere that may be within the clearance looks at the obstacles near it.
+      if (scene_.DistanceLowerBound(m.X_BL[l] * g.centre_L) > g.bounding_radius + clearance) continue;
       const Pose X_SB = (m.X_BL[l] * g.X_LS).inverse();
       std::optional<Eigen::Vector3d> hit;
       double hit_distance = 0;
-      scene_.AnyObstacleNear(c, reach, [&](const Eigen::Vector3d& p) {
-        if (exempt_link && ((p - w_interaction).squaredNorm() <= r2 ||
-                            (p - step->p_BG).squaredNorm() <= r2)) {
+      for (const Eigen::Vector4d& sphere : g.cover_L) {
+        const Eigen::Vector3d c = m.X_BL[l] * sphere.head<3>();
+        const double reach = sphere[3] + clearance;
+        if (scene_.DistanceLowerBound(c) > reach) continue;
+        scene_.AnyObstacleNear(c, reach, [&](const Eigen::Vector3d& p) {
+          if (exempt_link && ((p - w_interaction).squaredNorm() <= r2 ||
+                              (p - step->p_BG).squaredNorm() <= r2)) {
+            return false;
+          }
+          const double d = g.SignedDistance(X_SB * p);
+          if (d < clearance) {
+            hit = p;
+            hit_distance = d;
+            return true;
+          }
           return false;
-        }
-        const double d = g.SignedDistance(X_SB * p);
-        if (d < clearance) {
-          hit = p;
-          hit_distance = d;
-          return true;
-        }
-        return false;
-      });
+        });
+        if (hit) break;
+      }
       if (hit) {
         v.ok = false;
         v.reason = "scene_collision";

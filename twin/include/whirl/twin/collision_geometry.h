@@ -21,12 +21,25 @@ struct ShapeGeometry {
   /// Bounding sphere in the link frame.
   Eigen::Vector3d centre_L = Eigen::Vector3d::Zero();
   double bounding_radius = 0.0;
+  /// Spheres (centre in the link frame, radius) covering the shape's surface: cells of at most
+  /// kCoverCellM on the boundary of its bounding box. A filter for distance queries: a point
+  /// farther than r from every sphere is outside the shape.
+  std::vector<Eigen::Vector4d> cover_L;
 
   /// Signed distance (m) from p_S (in the shape frame) to the shape; negative inside.
   double SignedDistance(const Eigen::Vector3d& p_S) const;
 };
 
+inline constexpr double kCoverCellM = 0.05;
+
 ShapeGeometry PrepareShape(const CollisionShape& shape);
+
+/// True when two boxes (half extents, poses in a common frame), each inflated by margin / 2 along
+/// its axes, are separated along one of the 15 axes of the separating-axis test. The inflated box
+/// contains the box's Minkowski sum with a sphere of radius margin / 2, so `true` proves the boxes
+/// are more than `margin` apart.
+bool BoxesSeparated(const Eigen::Vector3d& half_a, const Pose& X_a, const Eigen::Vector3d& half_b,
+                    const Pose& X_b, double margin);
 
 /// Every link's prepared shapes, in RobotModel::links() order.
 std::vector<std::vector<ShapeGeometry>> PrepareRobotGeometry(const RobotModel& model);

@@ -18,8 +18,8 @@ namespace whirl::twin {
 struct SceneOptions {
   /// Edge of an obstacle voxel (m).
   double resolution_m = 0.02;
-  /// Points below this height are the floor (m).
-  double floor_height_m = 0.02;
+  /// Points below this height are the floor (m): 3σ of D415 depth noise at 2.5 m (1.5 cm).
+  double floor_height_m = 0.05;
   /// Padding of the robot's shapes when removing its own points (m).
   double self_filter_padding_m = 0.03;
   /// Voxels with fewer points are dropped as noise (flying pixels).
