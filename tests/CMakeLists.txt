@@ -33,3 +33,6 @@ add_executable(twin_tests
 target_link_libraries(twin_tests PRIVATE whirl::twin GTest::gtest_main)
 target_compile_definitions(twin_tests PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(twin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+add_test(NAME cli.twin
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/twin_cli_test.sh $<TARGET_FILE:whirl>)
+set_tests_properties(cli.twin PROPERTIES TIMEOUT 600)

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# End-to-end test of the twin's commands: robot, lift, scene, dry-run, their pictures, and the
+# exit codes and messages of bad input. Usage: twin_cli_test.sh PATH/TO/whirl
+set -u
+whirl="$1"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+expect_code() {  # expect_code CODE DESCRIPTION -- command...
+  local want=$1 what=$2; shift 3
+  "$@" >"$work/out" 2>"$work/err"; local got=$?
+  [ "$got" -eq "$want" ] || { fail "$what: exit $got, want $want"; cat "$work/out" "$work/err"; }
+}
+expect_text() {  # expect_text FILE TEXT DESCRIPTION
+  grep -qF -- "$2" "$1" || { fail "$3: '$2' not in output"; cat "$1"; }
+}
+
+# robot
+expect_code 0 "robot tree" -- "$whirl" robot
+expect_text "$work/out" "joint_lift (prismatic, axis [0 0 1], 0.000 .. 1.100 m" "tree with limits"
+printf 'joint_lift: 0.5\njoint_arm: 0.2\n' > "$work/joints.yaml"
+expect_code 0 "robot link" -- "$whirl" robot --joints "$work/joints.yaml" --link link_grasp_center --picture "$work/robot.png"
+expect_text "$work/out" '"link":"link_grasp_center","translation":[' "link pose JSON"
+[ -f "$work/robot.png" ] || fail "robot picture not written"
+printf 'joint_elbow: 0.5\n' > "$work/bad_joints.yaml"
+expect_code 2 "unknown joint" -- "$whirl" robot --joints "$work/bad_joints.yaml"
+expect_text "$work/err" "joint_elbow" "unknown joint named"
+expect_code 2 "unknown link" -- "$whirl" robot --link link_nose
+expect_text "$work/err" "link_nose" "unknown link named"
+
+# lift: a synthetic kitchen frame and its calibration
+expect_code 0 "synth" -- "$whirl" calibrate synth --out "$work/ds" --seed 4 --poses 8
+expect_code 0 "solve" -- "$whirl" calibrate solve --dataset "$work/ds" --out "$work/cal.yaml" --no-pictures
+expect_code 0 "lift" -- "$whirl" lift --depth "$work/ds/depth/000.png" --camera "$work/ds/camera.yaml" --calibration "$work/cal.yaml" --out "$work/cloud.pcd"
+expect_text "$work/out" "(frame B)" "lift in B"
+expect_code 0 "lift in C, voxels, PLY" -- "$whirl" lift --depth "$work/ds/depth/000.png" --camera "$work/ds/camera.yaml" --voxel 0.02 --out "$work/cloud_c.ply"
+expect_text "$work/out" "(frame C)" "lift in C"
+: > "$work/empty.png"
+expect_code 2 "empty depth image" -- "$whirl" lift --depth "$work/empty.png" --camera "$work/ds/camera.yaml" --out "$work/x.pcd"
+expect_text "$work/err" "empty.png" "empty depth named"
+
+# scene
+expect_code 0 "scene" -- "$whirl" scene --cloud "$work/cloud.pcd" --joints "$work/joints.yaml" --out "$work/scene.pcd"
+expect_text "$work/out" "obstacle voxels of 20 mm" "scene report"
+printf 'ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n' > "$work/none.ply"
+expect_code 2 "scene without points" -- "$whirl" scene --cloud "$work/none.ply" --out "$work/x.pcd"
+expect_text "$work/err" "none.ply" "empty cloud named"
+printf '# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n0 0 1\nnan 0 1\n0 1 1\n' > "$work/nan.pcd"
+expect_code 2 "scene with NaN" -- "$whirl" dry-run --scene "$work/nan.pcd" --samples /dev/null --out "$work/v.jsonl"
+expect_text "$work/err" "nan.pcd" "NaN cloud named"
+
+# dry-run: two hand-written samples, then 30 drawn around a prior, with pictures
+cat > "$work/samples.jsonl" <<'S'
+{"psi": [0.0, -0.75, 0.75, 0.0, -0.7, 0.75, 0.0, -0.65, 0.75, 0, 0, 0, 1]}
+{"psi": [0.0, -2.5, 0.75, 0.0, -2.4, 0.75, 0.0, -2.3, 0.75, 0, 0, 0, 1]}
+S
+expect_code 0 "dry-run samples" -- "$whirl" dry-run --scene "$work/scene.pcd" --start "$work/joints.yaml" --samples "$work/samples.jsonl" --out "$work/verdicts.jsonl"
+[ "$(wc -l < "$work/verdicts.jsonl")" -eq 2 ] || fail "want 2 verdicts"
+expect_text "$work/verdicts.jsonl" '"index":1,"ok":false' "the unreachable sample is rejected"
+expect_text "$work/out" "summary: 2 samples:" "summary"
+printf 'psi: [0.0, -0.75, 0.75, 0.0, -0.7, 0.75, 0.0, -0.65, 0.75, 0, 0, 0, 1]\n' > "$work/prior.yaml"
+expect_code 0 "dry-run prior" -- "$whirl" dry-run --scene "$work/scene.pcd" --start "$work/joints.yaml" --prior "$work/prior.yaml" --count 30 --sigma 1 --out "$work/v30.jsonl" --picture "$work/pics" --image "$work/ds/frames/000.png" --calibration "$work/cal.yaml"
+[ "$(wc -l < "$work/v30.jsonl")" -eq 30 ] || fail "want 30 verdicts"
+[ -f "$work/pics/dry_run_top.png" ] || fail "no top-down picture"
+[ -f "$work/pics/dry_run_camera.png" ] || fail "no camera picture"
+printf '{"psi": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]}\n' > "$work/short.jsonl"
+expect_code 2 "12 numbers" -- "$whirl" dry-run --scene "$work/scene.pcd" --samples "$work/short.jsonl" --out "$work/x.jsonl"
+expect_text "$work/err" "short.jsonl:1: field 'psi': psi must have 13 numbers, got 12" "short psi named"
+
+if [ "$failures" -eq 0 ]; then echo "cli.twin: all checks passed"; exit 0; fi
+echo "cli.twin: $failures check(s) failed"; exit 1
