@@ -21,6 +21,7 @@
 #include "whirl/calibration/camera_to_base.h"
 #include "whirl/calibration/depth_lifting.h"
 #include "whirl/calibration/point_cloud.h"
+#include "whirl/twin/config.h"
 #include "whirl/twin/robot_model.h"
 #include "whirl/twin/scene.h"
 #include "whirl/twin/screen.h"
@@ -272,7 +273,9 @@ void AddTwinCommands(CLI::App& app, int* exit_code) {
     auto picture = std::make_shared<std::string>();
     auto image = std::make_shared<std::string>();
     auto calib = std::make_shared<std::string>();
-    auto screen_options = std::make_shared<twin::ScreenOptions>();
+    auto config = std::make_shared<std::string>();
+    auto clearance = std::make_shared<double>(twin::ScreenOptions{}.clearance_m);
+    auto contact = std::make_shared<double>(twin::ScreenOptions{}.contact_radius_m);
     cmd->add_option("--scene", *scene_path, "Scene cloud in B (.pcd or .ply)")->required()->check(CLI::ExistingFile);
     cmd->add_option("--urdf", *urdf, "Robot model (default: the Stretch)")->check(CLI::ExistingFile);
     cmd->add_option("--start", *start, "joints.yaml of the start posture")->check(CLI::ExistingFile);
@@ -282,8 +285,9 @@ void AddTwinCommands(CLI::App& app, int* exit_code) {
     cmd->add_option("--count", *count, "With --prior: how many samples")->capture_default_str();
     cmd->add_option("--sigma", *sigma, "With --prior: 1σ of the residual in the learner's units (0.05 m, 0.3 rad, 0.5); one number or 13")->capture_default_str();
     cmd->add_option("--seed", *seed, "With --prior: seed of the draws")->capture_default_str();
-    cmd->add_option("--clearance", screen_options->clearance_m, "Scene clearance (m)")->capture_default_str();
-    cmd->add_option("--contact-radius", screen_options->contact_radius_m, "Contact zone radius (m)")->capture_default_str();
+    cmd->add_option("--config", *config, "Scene, trajectory and screen options (YAML; assets/config/screen.yaml lists them)")->check(CLI::ExistingFile);
+    cmd->add_option("--clearance", *clearance, "Scene clearance (m); overrides the config")->capture_default_str();
+    cmd->add_option("--contact-radius", *contact, "Contact zone radius (m); overrides the config")->capture_default_str();
     cmd->add_option("--out", *out, "verdicts.jsonl")->required();
     cmd->add_option("--picture", *picture, "Folder for PNGs: top-down view, and the camera view with --image and --calibration");
     cmd->add_option("--image", *image, "Camera image to draw the trajectories on")->check(CLI::ExistingFile);
@@ -293,9 +297,15 @@ void AddTwinCommands(CLI::App& app, int* exit_code) {
       const RobotModel robot = LoadRobot(*urdf, {});
       const Eigen::VectorXd q0 = StartPosture(robot, *start);
       const PointCloud cloud = calibration::LoadPointCloud(*scene_path);
-      const twin::Scene scene = twin::Scene::FromPoints(cloud.points, {});
+      twin::DryRunConfig cfg = config->empty() ? twin::DryRunConfig{} : twin::LoadDryRunConfigYaml(*config);
+      if (config->empty() || cmd->count("--clearance")) cfg.screen.clearance_m = *clearance;
+      if (config->empty() || cmd->count("--contact-radius")) cfg.screen.contact_radius_m = *contact;
+      // The scene file is already filtered (`whirl scene`): keep every point, floor band included.
+      twin::SceneOptions scene_options = cfg.scene;
+      scene_options.floor_height_m = std::numeric_limits<double>::lowest();
+      const twin::Scene scene = twin::Scene::FromPoints(cloud.points, scene_options);
       const twin::StretchIk ik(robot);
-      const twin::Screen screen(robot, scene, *screen_options);
+      const twin::Screen screen(robot, scene, cfg.screen);
       std::vector<Psi> psis;
       if (!samples->empty()) {
         psis = ReadSamples(*samples);
@@ -321,7 +331,7 @@ void AddTwinCommands(CLI::App& app, int* exit_code) {
       std::map<std::string, int> by_reason;
       std::printf("%5s  %-16s %5s  %-28s %s\n", "index", "verdict", "step", "link", "detail");
       for (size_t i = 0; i < psis.size(); ++i) {
-        trajectories.push_back(twin::MakeTrajectory(robot, ik, q0, psis[i]));
+        trajectories.push_back(twin::MakeTrajectory(robot, ik, q0, psis[i], cfg.trajectory));
         verdicts.push_back(screen.Check(trajectories.back()));
         const twin::Verdict& v = verdicts.back();
         ++by_reason[v.reason];

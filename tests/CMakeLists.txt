@@ -24,6 +24,7 @@ set_tests_properties(cli.calibrate PROPERTIES TIMEOUT 600)
 
 add_executable(twin_tests
   twin/collision_geometry_test.cc
+  twin/config_test.cc
   twin/robot_model_test.cc
   twin/scene_test.cc
   twin/screen_test.cc

@@ -1,6 +1,7 @@
 add_library(whirl_twin
   src/action.cc
   src/collision_geometry.cc
+  src/config.cc
   src/mesh_loader.cc
   src/robot_model.cc
   src/scene.cc
