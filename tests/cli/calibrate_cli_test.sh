@@ -1,20 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end test of `whirl calibrate`: synth -> solve -> check (still / moved) -> detect, and
 # the exit codes and messages of bad input. Usage: calibrate_cli_test.sh PATH/TO/whirl
-set -u
 whirl="$1"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-expect_code() {  # expect_code CODE DESCRIPTION -- command...
-  local want=$1 what=$2; shift 3
-  "$@" >"$work/out" 2>"$work/err"; local got=$?
-  [ "$got" -eq "$want" ] || { fail "$what: exit $got, want $want"; cat "$work/out" "$work/err"; }
-}
-expect_text() {  # expect_text FILE TEXT DESCRIPTION
-  grep -qF -- "$2" "$1" || { fail "$3: '$2' not in output"; cat "$1"; }
-}
+. "$(dirname "$0")/common.sh"
 
 expect_code 0 "help" -- "$whirl" --help
 expect_text "$work/out" "calibrate" "help lists calibrate"
@@ -77,5 +65,4 @@ expect_code 2 "detect unreadable image" -- "$whirl" calibrate detect --camera "$
 expect_text "$work/err" "cannot read an image" "unreadable image"
 expect_code 2 "missing dataset" -- "$whirl" calibrate solve --dataset "$work/none" --out "$work/x.yaml"
 
-if [ "$failures" -eq 0 ]; then echo "cli.calibrate: all checks passed"; exit 0; fi
-echo "cli.calibrate: $failures check(s) failed"; exit 1
+finish cli.calibrate

@@ -1,20 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end test of the twin's commands: robot, lift, scene, dry-run, their pictures, and the
 # exit codes and messages of bad input. Usage: twin_cli_test.sh PATH/TO/whirl
-set -u
 whirl="$1"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-expect_code() {  # expect_code CODE DESCRIPTION -- command...
-  local want=$1 what=$2; shift 3
-  "$@" >"$work/out" 2>"$work/err"; local got=$?
-  [ "$got" -eq "$want" ] || { fail "$what: exit $got, want $want"; cat "$work/out" "$work/err"; }
-}
-expect_text() {  # expect_text FILE TEXT DESCRIPTION
-  grep -qF -- "$2" "$1" || { fail "$3: '$2' not in output"; cat "$1"; }
-}
+. "$(dirname "$0")/common.sh"
 
 # robot
 expect_code 0 "robot tree" -- "$whirl" robot
@@ -68,5 +56,4 @@ printf '{"psi": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]}\n' > "$work/short.jsonl
 expect_code 2 "12 numbers" -- "$whirl" dry-run --scene "$work/scene.pcd" --samples "$work/short.jsonl" --out "$work/x.jsonl"
 expect_text "$work/err" "short.jsonl:1: field 'psi': psi must have 13 numbers, got 12" "short psi named"
 
-if [ "$failures" -eq 0 ]; then echo "cli.twin: all checks passed"; exit 0; fi
-echo "cli.twin: $failures check(s) failed"; exit 1
+finish cli.twin
