@@ -1,4 +1,6 @@
 include(GoogleTest)
+# Shared test helpers (test_tmp.h).
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 
 # One test binary per module; one source file per library source file.
 add_executable(calibration_tests

@@ -5,6 +5,8 @@
 #include <random>
 
 #include <gtest/gtest.h>
+
+#include "test_tmp.h"
 #include <opencv2/calib3d.hpp>
 
 namespace whirl::calibration {
@@ -88,7 +90,7 @@ TEST(CameraModelTest, UndistortPixelMatchesOpenCv) {
 
 class CameraYamlTest : public ::testing::Test {
  protected:
-  std::filesystem::path dir_ = std::filesystem::temp_directory_path() / "whirl_camera_yaml_test";
+  std::filesystem::path dir_ = whirl::testing::UniqueTempPath("whirl_camera_yaml_test");
   void SetUp() override { std::filesystem::create_directories(dir_); }
   void TearDown() override { std::filesystem::remove_all(dir_); }
   std::filesystem::path Write(const std::string& text) {

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_tmp.h"
+
 #include "whirl/calibration/synthetic_dataset.h"
 
 namespace whirl::calibration {
@@ -225,7 +227,7 @@ TEST(SolverOptionsTest, ShippedConfigHoldsTheDefaults) {
 }
 
 TEST(SolverOptionsTest, BadConfigNamesTheField) {
-  const auto path = std::filesystem::temp_directory_path() / "whirl_bad_solver.yaml";
+  const auto path = whirl::testing::UniqueTempPath("whirl_bad_solver.yaml");
   auto error_of = [&](const std::string& text) {
     std::ofstream(path) << text;
     try {
@@ -246,7 +248,7 @@ TEST(CameraToBaseTest, CalibrationYamlRoundTrip) {
   const ObservedRun run = Observe(Scenario(4, SyntheticMotion::kDexWrist, false));
   const CalibrationResult r =
       SolveCameraToBase(run.truth.camera, run.truth.tag, run.observations, run.rejected, {});
-  const auto path = std::filesystem::temp_directory_path() / "whirl_calibration_roundtrip.yaml";
+  const auto path = whirl::testing::UniqueTempPath("whirl_calibration_roundtrip.yaml");
   SaveCalibrationYaml(r, path);
   const StoredCalibration s = LoadCalibrationYaml(path);
   EXPECT_TRUE(s.X_BC.isApprox(r.X_BC, 1e-8));

@@ -5,6 +5,8 @@
 #include <regex>
 
 #include <gtest/gtest.h>
+
+#include "test_tmp.h"
 #include <opencv2/imgcodecs.hpp>
 
 #include "whirl/calibration/camera_to_base.h"
@@ -20,9 +22,7 @@ class BadDatasetTest : public ::testing::Test {
  protected:
   fs::path dir_;
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("whirl_bad_dataset_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    dir_ = whirl::testing::UniqueTempPath("whirl_bad_dataset");
     fs::remove_all(dir_);
     SyntheticDatasetOptions o;
     o.poses = 8;

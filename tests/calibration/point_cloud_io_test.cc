@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_tmp.h"
+
 #include "whirl/calibration/point_cloud.h"
 
 namespace whirl::calibration {
@@ -38,9 +40,7 @@ PointCloud OrganizedCloud() {
 class PointCloudIoTest : public ::testing::Test {
  protected:
   // One folder per test: ctest runs the tests of this fixture in parallel.
-  std::filesystem::path dir_ = std::filesystem::temp_directory_path() /
-                               (std::string("whirl_point_cloud_test_") +
-                                ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  std::filesystem::path dir_ = whirl::testing::UniqueTempPath("whirl_point_cloud_test");
   void SetUp() override {
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);

@@ -3,6 +3,8 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
+
+#include "test_tmp.h"
 #include <opencv2/core.hpp>
 
 #include "whirl/calibration/dataset.h"
@@ -41,7 +43,7 @@ TEST(SyntheticDatasetTest, CameraSeedKeepsTheSetUp) {
 }
 
 TEST(SyntheticDatasetTest, WrittenDatasetLoads) {
-  const auto dir = std::filesystem::temp_directory_path() / "whirl_synth_test";
+  const auto dir = whirl::testing::UniqueTempPath("whirl_synth_test");
   std::filesystem::remove_all(dir);
   SyntheticDatasetOptions o;
   o.poses = 3;

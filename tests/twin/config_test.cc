@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_tmp.h"
+
 namespace whirl::twin {
 namespace {
 
@@ -25,7 +27,7 @@ TEST(DryRunConfigTest, ShippedConfigHoldsTheDefaults) {
 }
 
 TEST(DryRunConfigTest, ErrorsNameTheKey) {
-  const auto path = std::filesystem::temp_directory_path() / "whirl_screen_config_test.yaml";
+  const auto path = whirl::testing::UniqueTempPath("whirl_screen_config.yaml");
   auto error_of = [&](const std::string& text) {
     std::ofstream(path) << text;
     try {

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_tmp.h"
+
 // Counts heap allocations, to check that ForwardKinematics into a sized vector allocates nothing.
 namespace {
 std::atomic<long> g_allocations{0};
@@ -55,7 +57,7 @@ Eigen::Matrix3d Rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::Unit
 // A folder under the system's temporary folder, removed at the end of the test.
 class TempDir {
  public:
-  explicit TempDir(const std::string& name) : path_(fs::temp_directory_path() / name) {
+  explicit TempDir(const std::string& name) : path_(whirl::testing::UniqueTempPath(name)) {
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
