@@ -38,6 +38,7 @@ add_library(whirl::bullet ALIAS whirl_bullet)
 
 add_subdirectory(calibration)
 add_subdirectory(twin)
+add_subdirectory(learner)
 add_subdirectory(apps)
 
 if(WHIRL_BUILD_TESTS)

@@ -2,9 +2,11 @@ add_executable(whirl
   main.cc
   calibrate_command.cc
   plot.cc
+  prior_command.cc
+  sim_command.cc
   twin_command.cc
   twin_pictures.cc
 )
 target_compile_definitions(whirl PRIVATE WHIRL_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-target_link_libraries(whirl PRIVATE whirl::calibration whirl::twin yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(whirl PRIVATE whirl::calibration whirl::twin whirl::learner yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json
                                     opencv_core opencv_imgproc opencv_imgcodecs)

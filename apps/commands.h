@@ -8,5 +8,7 @@ namespace whirl::apps {
 
 void AddCalibrateCommand(CLI::App& app, int* exit_code);
 void AddTwinCommands(CLI::App& app, int* exit_code);
+void AddSimCommands(CLI::App& app, int* exit_code);
+void AddPriorCommand(CLI::App& app, int* exit_code);
 
 }  // namespace whirl::apps

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   whirl::apps::AddCalibrateCommand(app, &exit_code);
   whirl::apps::AddTwinCommands(app, &exit_code);
+  whirl::apps::AddSimCommands(app, &exit_code);
+  whirl::apps::AddPriorCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

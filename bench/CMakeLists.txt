@@ -16,3 +16,7 @@ target_link_libraries(bench_lifting PRIVATE whirl::calibration benchmark::benchm
 add_executable(bench_screen bench_screen.cc)
 target_link_libraries(bench_screen PRIVATE whirl::twin whirl::calibration benchmark::benchmark)
 target_compile_definitions(bench_screen PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_rgbd bench_rgbd.cc)
+target_link_libraries(bench_rgbd PRIVATE whirl::twin benchmark::benchmark opencv_core)
+target_compile_definitions(bench_rgbd PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

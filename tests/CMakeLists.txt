@@ -27,15 +27,27 @@ set_tests_properties(cli.calibrate PROPERTIES TIMEOUT 600)
 add_executable(twin_tests
   twin/collision_geometry_test.cc
   twin/config_test.cc
+  twin/rgbd_camera_test.cc
   twin/robot_model_test.cc
   twin/scene_test.cc
   twin/screen_test.cc
+  twin/sim_calibration_test.cc
   twin/stretch_ik_test.cc
+  twin/task_test.cc
   twin/trajectory_test.cc
 )
-target_link_libraries(twin_tests PRIVATE whirl::twin GTest::gtest_main)
+target_link_libraries(twin_tests PRIVATE whirl::twin GTest::gtest_main opencv_core)
 target_compile_definitions(twin_tests PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(twin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 add_test(NAME cli.twin
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/twin_cli_test.sh $<TARGET_FILE:whirl>)
 set_tests_properties(cli.twin PROPERTIES TIMEOUT 600)
+
+add_executable(learner_tests
+  learner/detections_test.cc
+  learner/prior_test.cc
+  learner/savitzky_golay_test.cc
+)
+target_link_libraries(learner_tests PRIVATE whirl::learner GTest::gtest_main opencv_core opencv_imgcodecs)
+target_compile_definitions(learner_tests PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(learner_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

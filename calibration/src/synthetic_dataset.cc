@@ -24,13 +24,7 @@ namespace {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-// ---- Tag bitmaps -------------------------------------------------------------------------------
-
-struct TagBitmap {
-  int total_cells = 0;      // width of the full bitmap, cells
-  int border_cells = 0;     // width of the black square whose corners the detector reports
-  std::vector<uint8_t> px;  // total_cells^2, row-major, 0 or 255
-};
+}  // namespace
 
 TagBitmap MakeTagBitmap(TagFamily family, int id) {
   apriltag_family_t* f = family == TagFamily::kTag36h11 ? tag36h11_create()
@@ -52,6 +46,8 @@ TagBitmap MakeTagBitmap(TagFamily family, int id) {
   family == TagFamily::kTag36h11 ? tag36h11_destroy(f) : tagStandard41h12_destroy(f);
   return bm;
 }
+
+namespace {
 
 Vector2d NormalizedToPixel(const CameraModel& cam, const Vector2d& xy_undistorted) {
   const Vector2d d = cam.Distort(xy_undistorted);

@@ -79,6 +79,16 @@ SyntheticDataset GenerateSyntheticDataset(const SyntheticDatasetOptions& options
 /// ground_truth.yaml (X_BC, X_MT).
 void WriteSyntheticDataset(const SyntheticDataset& dataset, const std::filesystem::path& folder);
 
+/// A tag's printed bitmap: `total_cells` square (row-major, 0 or 255, row 0 at the top as the tag
+/// is read); the detector's corners are those of the centred `border_cells` black square.
+struct TagBitmap {
+  int total_cells = 0;
+  int border_cells = 0;
+  std::vector<std::uint8_t> px;
+};
+/// Throws std::invalid_argument for an id outside the family.
+TagBitmap MakeTagBitmap(TagFamily family, int id);
+
 /// Reads X_BC from a ground_truth.yaml written by WriteSyntheticDataset.
 Pose LoadGroundTruthX_BC(const std::filesystem::path& path);
 

@@ -1,0 +1,30 @@
+# Kitchen B: pull the dishwasher door down (train). docs/kitchens-and-tasks.md describes every field.
+description: kitchen B dishwasher, 50 cm bar 8 cm below the top
+type: dishwasher
+split: train
+kitchen: ../kitchen/kitchen_b.urdf
+robot: ../stretch/stretch.urdf
+object_joint: dishwasher_hinge
+handle_link: dishwasher_handle
+goal: open
+success:
+  joint_displacement_min: 0.6   # rad
+# The robot base B in W: the handle (closed) at (0.009, -0.955, 0.817) m in B, out along -y where the arm reaches.
+X_WB:
+  translation: [0.191, 0.995, 0.0]
+  quaternion_xyzw: [0.0, 0.0, 0.0, 1.0]
+# The D415 on its tripod, 1.36 m from the handle, looking at it (optical frame: z forward, x right, y down).
+X_BC:
+  translation: [1.05, -0.4, 1.5]
+  quaternion_xyzw: [-0.623542, -0.613371, 0.339931, 0.345568]
+camera: cameras/d415.yaml
+start_posture:                 # the grasp centre at the handle's height, arm retracted
+  joint_lift: 0.63
+  joint_arm: 0.05
+  joint_wrist_yaw: 0.0
+  joint_wrist_pitch: 0.0
+  joint_wrist_roll: 0.0
+demo:
+  hand: R
+  duration_s: 33
+  seed: 11

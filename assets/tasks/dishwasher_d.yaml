@@ -1,0 +1,38 @@
+# Kitchen D: pull the dishwasher door down (test). docs/kitchens-and-tasks.md describes every field.
+description: kitchen D dishwasher, 55 cm bar
+type: dishwasher
+split: test
+kitchen: ../kitchen/kitchen_d.urdf
+robot: ../stretch/stretch.urdf
+object_joint: dishwasher_hinge
+handle_link: dishwasher_handle
+goal: open
+success:
+  joint_displacement_min: 0.6   # rad
+# The robot base B in W: the handle (closed) at (-0.011, -0.955, 0.817) m in B, out along -y where the arm reaches.
+X_WB:
+  translation: [0.311, 0.99, 0.0]
+  quaternion_xyzw: [0.0, 0.0, 0.0, 1.0]
+# The D415 on its tripod, 1.38 m from the handle, looking at it (optical frame: z forward, x right, y down).
+X_BC:
+  translation: [1.05, -0.4, 1.5]
+  quaternion_xyzw: [-0.622941, -0.612852, 0.340954, 0.346566]
+camera:                       # a second D415, its intrinsics written inline
+  width: 640
+  height: 480
+  fx: 612.3
+  fy: 612.0
+  cx: 318.4
+  cy: 241.6
+  distortion_model: plumb_bob
+  distortion: [0.11, -0.24, -0.0004, 0.0006, 0.1]
+start_posture:                 # the grasp centre at the handle's height, arm retracted
+  joint_lift: 0.63
+  joint_arm: 0.05
+  joint_wrist_yaw: 0.0
+  joint_wrist_pitch: 0.0
+  joint_wrist_roll: 0.0
+demo:
+  hand: R
+  duration_s: 31
+  seed: 13

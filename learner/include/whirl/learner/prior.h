@@ -1,0 +1,224 @@
+#pragma once
+/// @file The human prior of one demonstration video (paper, "Extracting Human Priors" and
+/// "Converting Human Priors to Robot Priors"): from the 100DOH hand detections and the aligned
+/// depth frames, where and when the hand touched the object (t_interaction, t_end), the hand's
+/// 3-D waypoints h_interaction, h_mid, h_end in the robot base frame B, and f_map's Stretch
+/// heuristics for the wrist orientation and the gripper, packed into the 13-number action Ψ
+/// (design.md). Every heuristic and its reasoning: docs/prior.md.
+
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+
+#include "whirl/calibration/camera_model.h"
+#include "whirl/calibration/pose.h"
+#include "whirl/learner/detections.h"
+#include "whirl/twin/action.h"
+
+namespace whirl::learner {
+
+/// Savitzky-Golay smoothing (Savitzky and Golay 1964) of uniformly sampled values: each output is
+/// the value at its sample of the least-squares polynomial of degree `order` fitted to the
+/// `window` samples centred on it. Near the ends, where a centred window does not fit, the
+/// polynomial fitted to the first (last) `window` samples is evaluated at each end sample
+/// (scipy's savgol_filter mode "interp"), so polynomials of degree <= order are reproduced
+/// exactly everywhere. A series shorter than the window is fitted as a whole, with the degree
+/// lowered to size - 1 when needed. Throws std::invalid_argument unless `window` is odd and
+/// positive and 0 <= order < window, or when a value is not finite.
+std::vector<double> SavitzkyGolaySmooth(const std::vector<double>& values, int window, int order);
+
+enum class HandChoice { kAuto, kLeft, kRight };
+
+/// Parameters of ExtractHumanPrior. Frame counts assume the video's frame rate (30 fps for the
+/// paper's D415 recordings); the defaults below are in frames at that rate.
+struct PriorOptions {
+  // --- Which hand ---
+  /// Hands scored below this are ignored (100DOH's demo default, `--thresh_hand 0.5`). Of several
+  /// hands of one side in a frame, the highest scored is used.
+  double min_hand_score = 0.5;
+  /// kAuto: the side (L or R) in object contact (state 3 or 4) in the most frames; ties go to the
+  /// side detected in more frames, then to R.
+  HandChoice hand = HandChoice::kAuto;
+
+  // --- Contact c_t and its segment ---
+  /// A run of at most this many frames in which the hand is not detected, between two frames in
+  /// which it is, is bridged: the contact signal and the 3-D position are interpolated linearly
+  /// across it. Longer runs, and frames before the hand's first or after its last detection,
+  /// count as no contact (c_t = 0) and have no position. 5 frames = 1/6 s.
+  int max_gap_frames = 5;
+  /// Savitzky-Golay filter of c_t (paper): window (odd, frames) and polynomial degree. 9 frames
+  /// (0.3 s) removes single-frame and two-frame flicker while keeping the edges of a contact in
+  /// place (the filter is symmetric: a clean step still crosses 0.5 at the step).
+  int sg_window_frames = 9;
+  int sg_order = 2;
+  /// A frame is in contact when the smoothed signal exceeds this.
+  double contact_threshold = 0.5;
+  /// Runs in contact separated by at most this many frames below the threshold are one contact
+  /// segment: a burst of flicker the filter cannot remove (say 4 wrong states in 6 frames), as a
+  /// person does not let go of a handle and take it again within 0.2 s. 6 frames = 0.2 s.
+  int merge_gap_frames = 6;
+  /// A contact segment lasts at least this many frames; of those, the longest is the interaction
+  /// (t_interaction its first frame, t_end its last; ties go to the earliest).
+  int min_contact_frames = 5;
+
+  // --- 3-D hand position from depth ---
+  /// Metres per unit of the CV_16UC1 depth frames (RealSense: 0.001, millimetres).
+  double depth_scale_m_per_unit = 0.001;
+  /// Depths outside [min_depth_m, max_depth_m] (and 0) are invalid (as LiftOptions).
+  double min_depth_m = 0.1;
+  double max_depth_m = 10.0;
+  /// Only the central part of the hand box is searched for depth: this fraction of its width and
+  /// of its height, about the box centre. The box's edges hold background and the touched object.
+  double depth_box_fraction = 0.5;
+  /// The hand is the nearest surface in its box: the depths at or above this percentile (a low
+  /// one, so that a few near outliers such as flying pixels are skipped) within
+  /// `depth_cluster_m` of it form the hand's cluster, and the cluster's median is the hand's
+  /// surface depth.
+  double depth_percentile = 0.1;
+  double depth_cluster_m = 0.03;
+  /// Fewer valid depths than this in the central box: no measurement in that frame.
+  int min_depth_pixels = 10;
+  /// The camera sees the back or the side of the hand; the grasp centre (what Ψ's waypoints
+  /// place) lies about this far behind that surface, added to the depth along z of C (half the
+  /// thickness of a hand around a handle).
+  double hand_depth_offset_m = 0.02;
+  /// Temporal median of the 3-D track (frames, odd) before gaps are filled: removes single-frame
+  /// depth outliers (the box slipping onto the background). Next to a gap or an end the window
+  /// shrinks symmetrically, so that a moving hand is not lagged.
+  int position_median_frames = 5;
+
+  // --- f_map: wrist orientation ---
+  /// The approach direction is that of the track over the last `approach_distance_m` before the
+  /// contact (the pre-contact distance of design.md's trajectory): from the last frame at least
+  /// that far from h_interaction, searched at most `approach_max_frames` back (1 s), to
+  /// t_interaction, the principal direction of the positions (a least-squares line), pointing
+  /// towards h_interaction. When no position is that far the farthest one in the window starts
+  /// the stretch, and when even that is closer than `min_approach_m` the neutral direction (−y of
+  /// B) is used (HumanPrior::approach_from_track = false).
+  double approach_distance_m = 0.10;
+  int approach_max_frames = 30;
+  double min_approach_m = 0.01;
+  /// The yaw is wrapped into [yaw_min_rad, yaw_min_rad + 2π): the Stretch's joint_wrist_yaw
+  /// lower limit, so that a yaw within its range (−1.75 .. 4.0 rad) is expressed in it.
+  double yaw_min_rad = -1.75;
+
+  // --- f_map: gripper ---
+  /// Ψ[12] = 1 (closed) when at least this fraction of the frames of the contact segment in which
+  /// the hand is detected have state 3 or 4; else 0.
+  double grasp_fraction = 0.5;
+
+  /// True when the options are usable; otherwise writes the field at fault to `why`.
+  bool IsValid(std::string* why) const;
+};
+
+/// One video frame of the chosen hand's track (for pictures and checks). Frames run from the
+/// first to the last frame of detections.jsonl, including frames the file skips.
+struct PriorTrackSample {
+  int frame = 0;
+  /// From detections.jsonl; interpolated for frames it skips (s).
+  double t_s = 0.0;
+  /// The chosen hand was detected (score >= min_hand_score) in this frame.
+  bool detected = false;
+  /// Its 100DOH state, -1 when not detected.
+  int state = -1;
+  /// Its box centre (px), NaN when not detected.
+  Eigen::Vector2d centre_px{NAN, NAN};
+  /// Grasp centre p_BH (m, frame B) measured from this frame's depth, NaN when not detected or no
+  /// valid depth in the box.
+  Eigen::Vector3d p_BH_measured{NAN, NAN, NAN};
+  /// After the temporal median and gap filling; NaN where still unknown.
+  Eigen::Vector3d p_BH{NAN, NAN, NAN};
+  /// c_t: 1 in object contact, 0 not; interpolated across bridged gaps.
+  double contact = 0.0;
+  /// c_t after the Savitzky-Golay filter.
+  double contact_smoothed = 0.0;
+};
+
+struct HumanPrior {
+  /// Ψ (design.md): h_interaction, h_mid, h_end, yaw, pitch, roll, gripper.
+  twin::Psi psi;
+  HandSide hand = HandSide::kRight;
+  /// Waypoints of the grasp centre in B (m). No hand-to-gripper offset is modelled: the robot's
+  /// grasp centre goes where the human's hand was (docs/prior.md).
+  Eigen::Vector3d h_interaction_B = Eigen::Vector3d::Zero();
+  Eigen::Vector3d h_mid_B = Eigen::Vector3d::Zero();
+  Eigen::Vector3d h_end_B = Eigen::Vector3d::Zero();
+  /// The contact segment: its first and last frame and their times (s). h_mid is the point half
+  /// way along the track's arc length between them, reached at t_mid_s (interpolated).
+  int frame_interaction = 0;
+  int frame_end = 0;
+  double t_interaction_s = 0.0;
+  double t_mid_s = 0.0;
+  double t_end_s = 0.0;
+  /// Gripper orientation relative to neutral (rad), = Ψ[9..11].
+  double yaw_rad = 0.0;
+  double pitch_rad = 0.0;
+  double roll_rad = 0.0;
+  /// The unit approach direction in B the yaw and pitch come from.
+  Eigen::Vector3d approach_B = -Eigen::Vector3d::UnitY();
+  /// False when the track gave no approach (neutral yaw and pitch used).
+  bool approach_from_track = false;
+  /// True when the roll comes from FrankMocap's wrist orientation (else 0).
+  bool roll_from_wrist = false;
+  /// Ψ[12] >= 0.5; and the fraction of the segment's detected frames with state 3 or 4.
+  bool grasp = false;
+  double grasp_contact_fraction = 0.0;
+  std::vector<PriorTrackSample> track;
+};
+
+/// The depth frame of a video frame index: CV_16UC1 in units of
+/// PriorOptions::depth_scale_m_per_unit, aligned to the colour camera and of its size. May throw
+/// (std::invalid_argument naming the file, when there is none).
+using DepthForFrame = std::function<cv::Mat(int frame)>;
+
+/// The hand's surface depth (m, along z of C) in one depth frame: the PriorOptions heuristic
+/// (central box, low percentile, nearest cluster, median). nullopt when fewer than
+/// `min_depth_pixels` valid depths lie in the central box. Throws std::invalid_argument for a
+/// depth image that is not CV_16UC1.
+std::optional<double> HandSurfaceDepthM(const cv::Mat& depth, const std::array<double, 4>& bbox_px,
+                                        const PriorOptions& options);
+
+/// Extracts the human prior (method: docs/prior.md). `depth_for_frame` is called once for every
+/// frame in which the chosen hand is detected. `camera` is the colour camera the detections and
+/// the depth are in; X_BC the pose of its optical frame C in the base frame B. Throws
+/// std::invalid_argument, naming the detections file when it has one, for: invalid options or
+/// camera, no frames, no hand ever detected (or not the one asked for), no object contact ever,
+/// no contact segment of `min_contact_frames`, a depth frame of another type or size, and no
+/// valid depth in the hand box at t_interaction or t_end (nor within max_gap_frames of them); the
+/// exceptions of `depth_for_frame` pass through.
+HumanPrior ExtractHumanPrior(const Detections& detections, const DepthForFrame& depth_for_frame,
+                             const calibration::CameraModel& camera, const calibration::Pose& X_BC,
+                             const PriorOptions& options = {});
+
+/// `dir`/%06d.png: how depth (and colour) frames of a video are named by frame index.
+std::filesystem::path FramePath(const std::filesystem::path& dir, int frame);
+
+/// ExtractHumanPrior on files: detections.jsonl, a folder of 16-bit depth PNGs (mm, aligned to
+/// the colour camera) named by FramePath, the colour camera's camera.yaml and calibration.yaml
+/// (X_BC; its image size must match camera.yaml). A missing or unreadable depth frame is an
+/// error naming the PNG and the detections line that needs it.
+HumanPrior ExtractHumanPriorFromFiles(const std::filesystem::path& detections_jsonl,
+                                      const std::filesystem::path& depth_dir,
+                                      const std::filesystem::path& camera_yaml,
+                                      const std::filesystem::path& calibration_yaml,
+                                      const PriorOptions& options = {});
+
+/// prior.yaml: `psi` (13 numbers, what the learner reads) and its named parts `w_interaction`,
+/// `w_mid`, `w_end` (m, B), `yaw_pitch_roll` (rad), `gripper` (0 or 1), and `t_interaction`,
+/// `t_end` (s), `frame_interaction`, `frame_end`, `hand` ("L"/"R"). Written through a temporary
+/// and a rename; throws std::runtime_error when it cannot be written.
+void SavePriorYaml(const HumanPrior& prior, const std::filesystem::path& path);
+
+/// Ψ from prior.yaml's `psi`. The named parts, where present, must agree with it (within 1e-9),
+/// so that an edit to one of them is not silently ignored. Throws std::invalid_argument naming the
+/// file and the field.
+twin::Psi LoadPriorPsi(const std::filesystem::path& path);
+
+}  // namespace whirl::learner
