@@ -12,7 +12,6 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "commands.h"
 #include "progress.h"
@@ -21,6 +20,7 @@
 #include "whirl/calibration/camera_to_base.h"
 #include "whirl/calibration/depth_lifting.h"
 #include "whirl/calibration/point_cloud.h"
+#include "whirl/learner/prior.h"
 #include "whirl/twin/config.h"
 #include "whirl/twin/robot_model.h"
 #include "whirl/twin/scene.h"
@@ -117,26 +117,6 @@ std::vector<Psi> ReadSamples(const fs::path& path) {
   }
   if (out.empty()) throw std::invalid_argument(path.string() + ": holds no samples");
   return out;
-}
-
-Psi ReadPriorPsi(const fs::path& path) {
-  if (!fs::exists(path)) throw std::invalid_argument(path.string() + ": file not found");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path.string());
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(path.string() + ": invalid YAML: " + e.what());
-  }
-  if (!root["psi"] || !root["psi"].IsSequence()) {
-    throw std::invalid_argument(path.string() + ": missing field 'psi' (13 numbers)");
-  }
-  std::vector<double> v;
-  try {
-    for (const auto& x : root["psi"]) v.push_back(x.as<double>());
-  } catch (const YAML::Exception&) {
-    throw std::invalid_argument(path.string() + ": field 'psi' holds a value that is not a number");
-  }
-  return Psi::FromVector(v, path.string() + ": field 'psi'");
 }
 
 std::vector<double> ParseList(const std::string& text, const char* what) {
@@ -310,7 +290,7 @@ void AddTwinCommands(CLI::App& app, int* exit_code) {
       if (!samples->empty()) {
         psis = ReadSamples(*samples);
       } else {
-        const Psi center = ReadPriorPsi(*prior);
+        const Psi center = learner::LoadPriorPsi(*prior);
         std::vector<double> s = ParseList(*sigma, "--sigma");
         if (s.size() == 1) s.assign(twin::kPsiSize, s[0]);
         if (s.size() != static_cast<size_t>(twin::kPsiSize)) throw std::invalid_argument("--sigma: give 1 or 13 numbers");

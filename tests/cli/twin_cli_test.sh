@@ -56,4 +56,11 @@ printf '{"psi": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]}\n' > "$work/short.jsonl
 expect_code 2 "12 numbers" -- "$whirl" dry-run --scene "$work/scene.pcd" --samples "$work/short.jsonl" --out "$work/x.jsonl"
 expect_text "$work/err" "short.jsonl:1: field 'psi': psi must have 13 numbers, got 12" "short psi named"
 
+# sim calibration: rendered tag views in a task's kitchen, solved against the truth
+expect_code 0 "sim calibration" -- "$whirl" sim calibration --task "$(dirname "$0")/../../assets/tasks/drawer_a.yaml" --out "$work/simcal" --poses 8
+expect_text "$work/out" "wrote 8 frames" "sim calibration report"
+expect_code 0 "solve sim calibration" -- "$whirl" calibrate solve --dataset "$work/simcal" --out "$work/simcal/calibration.yaml" --no-pictures --ground-truth "$work/simcal/ground_truth.yaml"
+expect_text "$work/out" "error against" "error printed"
+expect_code 2 "sim calibration, missing task" -- "$whirl" sim calibration --task "$work/none.yaml" --out "$work/x"
+
 finish cli.twin
