@@ -20,3 +20,4 @@ target_compile_definitions(bench_screen PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOUR
 add_executable(bench_rgbd bench_rgbd.cc)
 target_link_libraries(bench_rgbd PRIVATE whirl::twin benchmark::benchmark opencv_core)
 target_compile_definitions(bench_rgbd PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(bench_lifting PRIVATE ${PROJECT_SOURCE_DIR}/tests)

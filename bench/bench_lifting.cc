@@ -19,6 +19,8 @@
 #include "whirl/calibration/point_cloud.h"
 #include "whirl/calibration/pose.h"
 
+#include "fixtures.h"
+
 namespace {
 
 using whirl::calibration::CameraModel;
@@ -27,15 +29,7 @@ using whirl::calibration::LiftOptions;
 using whirl::calibration::PointCloud;
 using whirl::calibration::Pose;
 
-CameraModel D415Like() {
-  CameraModel c;
-  c.fx_px = 615.2;
-  c.fy_px = 614.8;
-  c.cx_px = 321.3;
-  c.cy_px = 238.7;
-  c.distortion = {0.12, -0.23, 0.0008, -0.0006, 0.09};
-  return c;
-}
+CameraModel D415Like() { return whirl::testing::D415LikeCamera(); }
 
 /// A camera 1.2 m above the floor looking 35 degrees down at a wall 2 m ahead.
 Pose BenchX_BC() {

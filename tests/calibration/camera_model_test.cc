@@ -9,18 +9,12 @@
 #include "test_tmp.h"
 #include <opencv2/calib3d.hpp>
 
+#include "fixtures.h"
+
 namespace whirl::calibration {
 namespace {
 
-CameraModel D415Like() {
-  CameraModel c;
-  c.fx_px = 615.2;
-  c.fy_px = 614.8;
-  c.cx_px = 321.3;
-  c.cy_px = 238.7;
-  c.distortion = {0.12, -0.23, 0.0008, -0.0006, 0.09};
-  return c;
-}
+CameraModel D415Like() { return whirl::testing::D415LikeCamera(); }
 
 TEST(CameraModelTest, ProjectMatchesOpenCv) {
   const CameraModel c = D415Like();

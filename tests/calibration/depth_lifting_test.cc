@@ -10,18 +10,12 @@
 
 #include <gtest/gtest.h>
 
+#include "fixtures.h"
+
 namespace whirl::calibration {
 namespace {
 
-CameraModel D415Like() {
-  CameraModel c;
-  c.fx_px = 615.2;
-  c.fy_px = 614.8;
-  c.cx_px = 321.3;
-  c.cy_px = 238.7;
-  c.distortion = {0.12, -0.23, 0.0008, -0.0006, 0.09};
-  return c;
-}
+CameraModel D415Like() { return whirl::testing::D415LikeCamera(); }
 
 CameraModel Small(int width, int height) {
   CameraModel c = D415Like();
