@@ -3,6 +3,9 @@ add_executable(whirl
   calibrate_command.cc
   demo_command.cc
   plot.cc
+  sim_setup.cc
+  study_command.cc
+  train_command.cc
   prior_command.cc
   prior_study_command.cc
   sim_command.cc

@@ -13,6 +13,8 @@ void AddTwinCommands(CLI::App& app, int* exit_code);
 void AddSimCommands(CLI::App& app, int* exit_code);
 void AddPriorCommand(CLI::App& app, int* exit_code);
 void AddDemoCommand(CLI::App& app, int* exit_code);
+void AddStudyCommand(CLI::App& app, int* exit_code);
+void AddTrainCommand(CLI::App& app, int* exit_code);
 /// `whirl sim prior-study`, under `whirl sim`.
 void AddSimPriorStudyCommand(CLI::App& sim, int* exit_code);
 

@@ -21,87 +21,36 @@
 #include "commands.h"
 #include "plot.h"
 #include "progress.h"
-#include "whirl/calibration/camera_to_base.h"
-#include "whirl/calibration/dataset.h"
+#include "sim_setup.h"
 #include "whirl/calibration/file_io.h"
-#include "whirl/calibration/tag_detector.h"
 #include "whirl/learner/experiment_store.h"
 #include "whirl/learner/sim_experiment.h"
 #include "whirl/learner/video_encoder.h"
 #include "whirl/learner/whirl.h"
-#include "whirl/twin/sim_calibration.h"
 #include "whirl/twin/task.h"
 
 namespace whirl::apps {
 namespace {
 
 namespace fs = std::filesystem;
-using Json = nlohmann::ordered_json;
 
 struct DemoOptions {
   bool quick = false;
   std::uint64_t seed = 0;
   std::string out = "out/demo";
   std::string config;  // WHIRL's YAML; empty: the built-in defaults (assets/config/whirl.yaml)
-  std::vector<std::string> tasks = {"drawer_a", "door_a", "dishwasher_a"};
+  /// Trained on (the split in the task files says which are test instances: evaluated only).
+  std::vector<std::string> tasks = {"drawer_a", "door_a", "dishwasher_a",
+                                    "drawer_d", "door_d", "dishwasher_d"};
 };
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-// Calibrates the task's camera from rendered tag views; returns the estimated X_BC.
-calibration::Pose CalibrateTask(const twin::Task& task, const twin::RobotModel& robot,
-                                const fs::path& dir, int poses, std::uint64_t seed) {
-  twin::SimCalibrationOptions o;
-  o.poses = poses;
-  o.seed = seed;
-  const twin::SimCalibrationTruth truth = twin::WriteSimCalibrationDataset(task, robot, o, dir);
-  const calibration::CalibrationDataset ds = calibration::LoadCalibrationDataset(dir);
-  calibration::TagDetectorOptions detector_options;
-  detector_options.family = ds.tag.family;
-  calibration::TagDetector detector(detector_options);
-  std::vector<calibration::FrameReport> rejected;
-  const auto observations = calibration::ExtractObservations(ds, detector, &rejected);
-  const calibration::CalibrationResult r =
-      calibration::SolveCameraToBase(ds.camera, ds.tag, observations, rejected, {});
-  calibration::SaveCalibrationYaml(r, dir / "calibration.yaml");
-  const calibration::Pose error = truth.X_BC.inverse() * r.X_BC;
-  std::fflush(stdout);
-  std::printf("  %-13s %d frames, X_BC off by %.1f mm and %.3f deg (rms %.2f px)\n",
-              task.name.c_str(), r.frames_used, 1e3 * error.translation().norm(),
-              Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI, r.rms_reprojection_px);
-  return r.X_BC;
-}
-
-void DrawCurves(const Json& results, const std::vector<std::string>& tasks, int iterations,
-                const fs::path& path) {
-  const cv::Scalar colours[] = {{200, 80, 30}, {40, 160, 40}, {40, 40, 200}, {150, 60, 150}};
-  cv::Mat canvas(420, 640, CV_8UC3, cv::Scalar(255, 255, 255));
-  Chart chart;
-  chart.title = "WHIRL in the simulated kitchen: success per iteration";
-  chart.x_label = "iteration";
-  chart.y_label = "success rate";
-  chart.x_min = -0.2;
-  chart.x_max = iterations - 0.8;
-  chart.y_min = 0.0;
-  chart.y_max = 1.05;
-  int c = 0;
-  for (const std::string& t : tasks) {
-    Series s;
-    s.kind = Series::Kind::kLine;
-    s.colour = colours[c++ % 4];
-    s.label = t;
-    const Json& rates = results["WHIRL"][t]["train"];
-    for (std::size_t i = 0; i < rates.size(); ++i) {
-      if (rates[i].is_null()) continue;
-      s.x.push_back(static_cast<double>(i));
-      s.y.push_back(rates[i].get<double>());
-    }
-    chart.series.push_back(s);
-  }
-  chart.Draw(canvas, cv::Rect(0, 0, canvas.cols, canvas.rows));
-  WritePng(path.string(), canvas);
+std::string Percent(const Json& rate) {
+  return rate.is_null() ? std::string("—")
+                        : std::to_string(static_cast<int>(std::lround(100 * rate.get<double>()))) + " %";
 }
 
 void RunDemo(const DemoOptions& options) {
@@ -115,98 +64,84 @@ void RunDemo(const DemoOptions& options) {
   }
   fs::create_directories(out);
   const fs::path tasks_dir = fs::path(WHIRL_ASSETS_DIR) / "tasks";
-  std::vector<twin::Task> tasks;
-  for (const std::string& name : options.tasks) tasks.push_back(twin::LoadTaskYaml(tasks_dir / (name + ".yaml")));
-  const twin::RobotModel robot = twin::RobotModel::LoadUrdf(tasks.front().robot_urdf);
+  std::vector<fs::path> task_files;
+  for (const std::string& name : options.tasks) task_files.push_back(tasks_dir / (name + ".yaml"));
 
-  std::printf("1. Calibration from rendered tag views (%s)\n", options.quick ? "12 poses" : "20 poses");
+  SimSetupOptions setup_options;
+  setup_options.calibration_poses = options.quick ? 12 : 20;
+  setup_options.calibration_seed = options.seed;
+  setup_options.demo_seed = options.seed + 1;
+  std::printf("1. Per task: calibration from %d rendered tag views; the prior from a simulated human\n"
+              "   demonstration; the twin's scene through the estimated calibration\n",
+              setup_options.calibration_poses);
   std::fflush(stdout);
-  std::vector<calibration::Pose> X_BC;
-  for (const twin::Task& t : tasks) {
-    X_BC.push_back(CalibrateTask(t, robot, out / "calibration" / t.name, options.quick ? 12 : 20, options.seed));
-  }
-
-  std::printf("2. Priors from simulated human demonstrations, scenes through the estimated calibration\n");
-  std::fflush(stdout);
-  learner::SimTaskOptions sim;
-  std::vector<std::unique_ptr<learner::SimTask>> setups;
-  Json priors;
-  for (std::size_t i = 0; i < tasks.size(); ++i) {
-    setups.push_back(std::make_unique<learner::SimTask>(tasks[i], robot, options.seed + 1, X_BC[i], sim));
-    const learner::PriorTrial& p = setups.back()->prior_trial();
-    std::printf("  %-13s waypoints %.1f / %.1f / %.1f cm from the hand's truth; the prior %s (%s)\n",
-                tasks[i].name.c_str(), 100 * p.error_interaction_m, 100 * p.error_mid_m, 100 * p.error_end_m,
-                p.success ? "succeeds" : "fails",
-                !p.executed ? ("screened out: " + p.verdict.reason).c_str()
-                : p.outcome.stopped ? "a guarded stop" : "executed");
-    priors[tasks[i].name] = {{"success", p.success}, {"executed", p.executed}, {"screen", p.verdict.reason}};
-  }
+  const SimSetup setup(task_files, out / "calibration", setup_options, [](const std::string& line) {
+    std::printf("  %s\n", line.c_str());
+    std::fflush(stdout);
+  });
 
   config.seed = options.seed;
   if (options.quick) {
     config.iterations = 2;
     config.samples = 10;
     config.elites = 4;
+    config.test_samples = 4;
     config.cvae.epochs = 100;
   }
-  std::printf("3. WHIRL: %d iterations of %d samples per task, %d elites, p(explore) %.2f\n",
-              config.iterations, config.samples, config.elites, config.explore_probability);
+  std::printf("2. WHIRL: %d iterations of %d samples per training task (%d per test task), %d elites, "
+              "p(explore) %.2f\n",
+              config.iterations, config.samples, config.test_samples, config.elites, config.explore_probability);
   std::fflush(stdout);
-  const std::unique_ptr<learner::VideoEncoder> encoder = learner::MakeBuiltinEncoder();
-  learner::ExperimentStore store = learner::ExperimentStore::Create(out / "experiment");
-  learner::Whirl whirl(config, *encoder, store);
-  std::vector<learner::WhirlTask> whirl_tasks;
-  for (const auto& s : setups) whirl_tasks.push_back(s->whirl_task());
-  const int total = config.iterations * static_cast<int>(tasks.size()) * config.samples;
-  Progress progress("samples", total);
-  int done = 0;
-  whirl.Train(whirl_tasks, [&](int, const std::string&, int, int) { progress.Update(++done); });
+  Progress progress("samples", SamplesPerRun(config, setup));
+  const std::vector<learner::SampleRecord> records =
+      RunExperiment(config, setup, out / "experiment", [&](int done, int) { progress.Update(done); });
 
   // Summaries from the record (success labels: evaluation only).
+  const RecordCounts counts = CountRecord(records, config.iterations);
+  TypeCounts by_type;
+  AddByType(counts, setup, config.iterations, &by_type);
   Json results;
-  results["command"] = std::string("whirl demo") + (options.quick ? " --quick" : "") + " --seed " + std::to_string(options.seed);
-  results["prior"] = priors;
-  std::printf("\n%-13s %-9s %8s %8s %8s  %s\n", "task", "iteration", "executed", "success", "rate", "screened out (reason: samples)");
-  for (const twin::Task& t : tasks) {
-    Json rates = Json::array();
+  results["about"]["command"] = std::string("whirl demo") + (options.quick ? " --quick" : "") +
+                                " --seed " + std::to_string(options.seed);
+  results["about"]["seeds"] = {options.seed};
+  results["about"]["note"] =
+      "keys other than 'about' are methods: method -> task type -> split -> success rate per "
+      "iteration (iteration 0: Gaussian samples around the prior)";
+  results["about"]["prior"] = setup.PriorSummary();
+  results["WHIRL"] = RatesJson(by_type);
+  std::printf("\n%-13s %-5s %-9s %8s %8s %8s  %s\n", "task", "split", "iteration", "executed", "success",
+              "rate", "screened out (reason: draws)");
+  for (const auto& t : setup.tasks()) {
+    Json instance;
+    instance["type"] = twin::ToString(t->type);
+    instance["split"] = twin::ToString(t->split);
+    const std::vector<Counts>& per = counts.at(t->name);
     for (int it = 0; it < config.iterations; ++it) {
-      int executed = 0, success = 0;
-      std::map<std::string, int> reasons;
-      for (const learner::SampleRecord& r : store.records()) {
-        if (r.task != t.name || r.iteration != it) continue;
-        if (r.executed) {
-          ++executed;
-          success += r.success.value_or(false);
-        } else {
-          ++reasons[r.verdict];
-        }
-      }
+      const Counts& c = per[it];
       std::string why;
-      for (const auto& [reason, n] : reasons) why += reason + ": " + std::to_string(n) + "  ";
-      const double rate = executed > 0 ? static_cast<double>(success) / executed : NAN;
-      std::printf("%-13s %-9d %8d %8d %7.0f%%  %s\n", t.name.c_str(), it, executed, success, 100 * rate,
-                  why.empty() ? "none" : why.c_str());
-      rates.push_back(executed > 0 ? Json(rate) : Json(nullptr));
-      results["screened_out"][t.name][std::to_string(it)] = reasons;
+      for (const auto& [reason, n] : c.screened_out) why += reason + ": " + std::to_string(n) + "  ";
+      std::printf("%-13s %-5s %-9d %8d %8d %8s  %s\n", t->name.c_str(), twin::ToString(t->split), it,
+                  c.executed, c.success, Percent(Rate(c)).c_str(), why.empty() ? "none" : why.c_str());
+      instance["rates"].push_back(Rate(c));
+      instance["screened_out"].push_back(c.screened_out);
     }
-    results["WHIRL"][t.name]["train"] = rates;
+    results["about"]["instances"][t->name] = instance;
   }
   calibration::WriteTextFileAtomically(out / "results.json", results.dump(2) + "\n");
-  DrawCurves(results, options.tasks, config.iterations, out / "learning_curve.png");
+  DrawLearningCurves(results, {"WHIRL"}, "WHIRL in the simulated kitchen: success per iteration",
+                     config.iterations, out / "learning_curve.png");
   std::ostringstream report;
-  report << "# whirl demo\n\n`" << results["command"].get<std::string>() << "`, " << static_cast<int>(Seconds(start))
-         << " s. Success per iteration (iteration 0: Gaussian samples around the prior):\n\n| task |";
+  report << "# whirl demo\n\n`" << results["about"]["command"].get<std::string>() << "`, "
+         << static_cast<int>(Seconds(start))
+         << " s. Success per iteration (iteration 0: Gaussian samples around the prior); test "
+            "instances are evaluated with the policy trained on the training ones:\n\n| task | split |";
   for (int it = 0; it < config.iterations; ++it) report << " iter " << it << " |";
-  report << "\n|---|";
+  report << "\n|---|---|";
   for (int it = 0; it < config.iterations; ++it) report << "---|";
   report << "\n";
-  for (const twin::Task& t : tasks) {
-    report << "| " << t.name << " |";
-    for (const Json& r : results["WHIRL"][t.name]["train"]) {
-      char cell[32];
-      std::snprintf(cell, sizeof(cell), " %s |", r.is_null() ? "—" : (std::to_string(static_cast<int>(std::lround(100 * r.get<double>()))) + " %").c_str());
-      report << cell;
-    }
+  for (const auto& t : setup.tasks()) {
+    report << "| " << t->name << " | " << twin::ToString(t->split) << " |";
+    for (const Json& r : results["about"]["instances"][t->name]["rates"]) report << " " << Percent(r) << " |";
     report << "\n";
   }
   report << "\n![learning curve](learning_curve.png)\n";

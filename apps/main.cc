@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   whirl::apps::AddSimCommands(app, &exit_code);
   whirl::apps::AddPriorCommand(app, &exit_code);
   whirl::apps::AddDemoCommand(app, &exit_code);
+  whirl::apps::AddStudyCommand(app, &exit_code);
+  whirl::apps::AddTrainCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -210,9 +210,15 @@ void RunPrior(const std::string& detections, const std::string& depth_dir,
   print("w_interaction", prior.h_interaction_B, "");
   print("w_mid", prior.h_mid_B, mid_extra);
   print("w_end", prior.h_end_B, "");
-  std::printf("approach [%.2f, %.2f, %.2f]%s -> yaw %.1f deg, pitch %.1f deg; roll %.1f deg (%s)\n",
+  if (prior.surface_normal_B.allFinite()) {
+    std::printf("surface around w_interaction: normal [%.2f, %.2f, %.2f] (%d inliers)\n",
+                prior.surface_normal_B.x(), prior.surface_normal_B.y(), prior.surface_normal_B.z(),
+                prior.surface_inliers);
+  }
+  std::printf("approach [%.2f, %.2f, %.2f]%s; yaw and pitch from the %s -> yaw %.1f deg, pitch %.1f deg; roll %.1f deg (%s)\n",
               prior.approach_B.x(), prior.approach_B.y(), prior.approach_B.z(),
               prior.approach_from_track ? "" : " (none in the track: neutral)",
+              prior.orientation_from.c_str(),
               prior.yaw_rad * kDeg, prior.pitch_rad * kDeg, prior.roll_rad * kDeg,
               prior.roll_from_wrist ? "from the wrist orientation" : "no wrist orientation: 0");
   std::printf("gripper %s (object contact in %.0f %% of the segment's detected frames)\n",

@@ -52,7 +52,8 @@ std::string CsvLine(const learner::PriorTrial& r, const twin::Task& task) {
   s << r.task << ',' << twin::ToString(task.type) << ',' << twin::ToString(task.split) << ',' << r.seed << ','
     << (r.prior_ok ? 1 : 0) << ',' << r.error_interaction_m << ',' << r.error_mid_m << ',' << r.error_end_m << ','
     << r.frame_error_interaction << ',' << r.frame_error_end << ',' << r.closing_to_bar_rad * 180.0 / M_PI << ','
-    << r.prior.psi.v[12] << ',' << r.prior.reach.joint << ',' << r.prior.reach.kept_arc_fraction << ','
+    << r.prior.psi.v[12] << ',' << r.prior.orientation_from << ',' << r.prior.psi.v[9] * 180.0 / M_PI << ','
+    << r.prior.reach.joint << ',' << r.prior.reach.kept_arc_fraction << ','
     << r.verdict.reason << ',' << (r.executed ? 1 : 0) << ','
     << (r.outcome.grasped ? 1 : 0) << ',' << twin::ToString(r.outcome.grasp_end) << ','
     << r.outcome.object_displacement << ',' << (r.success ? 1 : 0) << ",\"";
@@ -108,7 +109,7 @@ void AddSimPriorStudyCommand(CLI::App& sim, int* exit_code) {
     std::ofstream csv(dir / "trials.csv");
     if (!csv) throw std::runtime_error((dir / "trials.csv").string() + ": cannot be written");
     csv << "task,type,split,seed,prior_ok,error_interaction_m,error_mid_m,error_end_m,frame_error_interaction,"
-           "frame_error_end,closing_to_bar_deg,gripper,reach_limited_by,reach_kept_arc_fraction,screen,executed,"
+           "frame_error_end,closing_to_bar_deg,gripper,orientation_from,yaw_deg,reach_limited_by,reach_kept_arc_fraction,screen,executed,"
            "grasped,grasp_end,object_displacement,success,"
            "note\n";
     csv.flush();

@@ -71,3 +71,6 @@ set_tests_properties(cli.sim PROPERTIES TIMEOUT 900)
 add_test(NAME cli.demo
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/demo_cli_test.sh $<TARGET_FILE:whirl>)
 set_tests_properties(cli.demo PROPERTIES TIMEOUT 900)
+add_test(NAME cli.train_study
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/train_study_cli_test.sh $<TARGET_FILE:whirl>)
+set_tests_properties(cli.train_study PROPERTIES TIMEOUT 900)

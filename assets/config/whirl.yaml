@@ -9,6 +9,8 @@ sigma: 0.3                  # iteration 0: ΔΨ ~ N(0, σ²) in scaled units
 psi_scale: [0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.3, 0.3, 0.3, 0.5]  # m, rad, gripper
 max_attempts: 10            # draws per sample when the screen rejects
 agent_agnostic: true        # mask and inpaint the human and the robot before encoding
+behaviour_cloning: false    # the BC baseline: one L2 fit to iteration 0's elites, no iteration
+test_samples: 10            # per iteration of a test instance (evaluated, never fitted to)
 seed: 0
 robot_mask_dilate_px: 2
 video_frames: 11            # videos cut to this many evenly spaced frames before encoding

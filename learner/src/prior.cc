@@ -7,6 +7,8 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
+#include <random>
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
@@ -26,6 +28,81 @@ using Eigen::Vector3d;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const Vector3d kNaN3(kNaN, kNaN, kNaN);
+
+struct SurfaceFit {
+  Vector3d normal_B;  // unit, towards the camera
+  int inliers = 0;
+};
+
+// The plane of the surface around `centre_B` in one depth frame (PriorOptions::
+// orientation_from_surface): the pixels (every second row and column) whose points lie within
+// surface_radius_m of the centre, outside the hand's box grown by surface_box_grow; a RANSAC
+// plane (a fixed seed: the same frame gives the same plane) with surface_inlier_m, refitted by
+// least squares to its inliers. Only planes whose normal lies within surface_max_from_approach_rad
+// of the approach direction are candidates. nullopt when fewer than 3 points or no candidate.
+std::optional<SurfaceFit> FitSurfaceAround(const cv::Mat& depth, const CameraModel& camera,
+                                           const Pose& X_BC, const Vector3d& centre_B,
+                                           const std::array<double, 4>& bbox_px,
+                                           const Vector3d& approach_B,
+                                           const PriorOptions& options) {
+  const double min_facing = std::cos(options.surface_max_from_approach_rad);
+  const double cx = 0.5 * (bbox_px[0] + bbox_px[2]), cy = 0.5 * (bbox_px[1] + bbox_px[3]);
+  const double hw = 0.5 * options.surface_box_grow * (bbox_px[2] - bbox_px[0]);
+  const double hh = 0.5 * options.surface_box_grow * (bbox_px[3] - bbox_px[1]);
+  std::vector<Vector3d> points;
+  const double r2 = options.surface_radius_m * options.surface_radius_m;
+  for (int v = 0; v < depth.rows; v += 2) {
+    const auto* row = depth.ptr<std::uint16_t>(v);
+    for (int u = 0; u < depth.cols; u += 2) {
+      if (std::abs(u - cx) <= hw && std::abs(v - cy) <= hh) continue;
+      const double z = row[u] * options.depth_scale_m_per_unit;
+      if (row[u] == 0 || z < options.min_depth_m || z > options.max_depth_m) continue;
+      const auto p_C = camera.Deproject(Eigen::Vector2d(u, v), z);
+      if (!p_C) continue;
+      const Vector3d p_B = X_BC * *p_C;
+      if ((p_B - centre_B).squaredNorm() <= r2) points.push_back(p_B);
+    }
+  }
+  const int n = static_cast<int>(points.size());
+  if (n < 3) return std::nullopt;
+  std::mt19937 rng(12345);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  Vector3d best_normal = Vector3d::Zero();
+  Vector3d best_point = Vector3d::Zero();
+  int best_count = -1;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vector3d& a = points[pick(rng)];
+    const Vector3d& b = points[pick(rng)];
+    const Vector3d& c = points[pick(rng)];
+    const Vector3d normal = (b - a).cross(c - a);
+    if (normal.norm() < 1e-9) continue;
+    const Vector3d unit = normal.normalized();
+    // Only a surface the hand came towards: a side panel beside the handle is not its front.
+    if (std::abs(unit.dot(approach_B)) < min_facing) continue;
+    int count = 0;
+    for (const Vector3d& p : points) count += std::abs(unit.dot(p - a)) <= options.surface_inlier_m;
+    if (count > best_count) {
+      best_count = count;
+      best_normal = unit;
+      best_point = a;
+    }
+  }
+  if (best_count < 3) return std::nullopt;
+  Vector3d mean = Vector3d::Zero();
+  std::vector<Vector3d> inliers;
+  for (const Vector3d& p : points) {
+    if (std::abs(best_normal.dot(p - best_point)) <= options.surface_inlier_m) inliers.push_back(p);
+  }
+  for (const Vector3d& p : inliers) mean += p;
+  mean /= static_cast<double>(inliers.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Vector3d& p : inliers) scatter += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+  Vector3d normal = eig.eigenvectors().col(0);  // the smallest eigenvalue's
+  const Vector3d camera_B = X_BC.translation();
+  if (normal.dot(camera_B - mean) < 0) normal = -normal;
+  return SurfaceFit{normal.normalized(), static_cast<int>(inliers.size())};
+}
 
 std::string SourceName(const Detections& d) {
   return d.source.empty() ? std::string("detections") : d.source.string();
@@ -238,6 +315,16 @@ bool PriorOptions::IsValid(std::string* why) const {
     return fail("min_approach_m must be in (0, approach_distance_m]");
   }
   if (!std::isfinite(yaw_min_rad)) return fail("yaw_min_rad must be finite");
+  if (!(surface_radius_m > 0.0)) return fail("surface_radius_m must be positive");
+  if (!(surface_box_grow >= 1.0)) return fail("surface_box_grow must be >= 1");
+  if (!(surface_inlier_m > 0.0)) return fail("surface_inlier_m must be positive");
+  if (surface_min_inliers < 3) return fail("surface_min_inliers must be >= 3");
+  if (!(surface_max_from_approach_rad > 0.0 && surface_max_from_approach_rad <= M_PI / 2)) {
+    return fail("surface_max_from_approach_rad must be in (0, pi/2]");
+  }
+  if (!(surface_max_tilt_rad > 0.0 && surface_max_tilt_rad <= M_PI / 2)) {
+    return fail("surface_max_tilt_rad must be in (0, pi/2]");
+  }
   if (!(grasp_fraction >= 0.0 && grasp_fraction <= 1.0))
     return fail("grasp_fraction must be in [0, 1]");
   return true;
@@ -430,10 +517,12 @@ HumanPrior ExtractHumanPrior(const Detections& detections, const DepthForFrame& 
   // --- 3-D positions in B. ---
   const Eigen::Matrix3d R_BC = X_BC.linear();
   std::vector<Vector3d> measured(n, kNaN3);
+  cv::Mat depth_at_interaction;  // for the surface's normal (f_map, orientation)
   for (int i = 0; i < n; ++i) {
     const HandDetection* h = hand_of[i];
     if (h == nullptr) continue;
     const cv::Mat depth = depth_for_frame(first_frame + i);
+    if (i == segment.begin) depth_at_interaction = depth;
     if (depth.type() != CV_16UC1 || depth.cols != camera.width_px ||
         depth.rows != camera.height_px) {
       throw std::invalid_argument(
@@ -514,7 +603,26 @@ HumanPrior ExtractHumanPrior(const Detections& detections, const DepthForFrame& 
       prior.approach_B = d.normalized();
       prior.approach_from_track = true;
     }
-    const Vector3d& d = prior.approach_B;
+    prior.orientation_from = prior.approach_from_track ? "approach" : "neutral";
+    Vector3d d = prior.approach_B;
+    if (options.orientation_from_surface && !depth_at_interaction.empty()) {
+      const HandDetection* h = hand_of[i0];
+      const std::optional<SurfaceFit> fit =
+          FitSurfaceAround(depth_at_interaction, camera, X_BC, prior.h_interaction_B,
+                           h != nullptr ? h->bbox_px : std::array<double, 4>{0, 0, 0, 0},
+                           prior.approach_B, options);
+      if (fit) {
+        prior.surface_normal_B = fit->normal_B;
+        prior.surface_inliers = fit->inliers;
+        const double tilt = std::asin(std::clamp(std::abs(fit->normal_B.z()), 0.0, 1.0));
+        const double facing = std::abs(fit->normal_B.dot(prior.approach_B));
+        if (fit->inliers >= options.surface_min_inliers && tilt <= options.surface_max_tilt_rad &&
+            facing >= std::cos(options.surface_max_from_approach_rad)) {
+          d = -fit->normal_B;
+          prior.orientation_from = "surface";
+        }
+      }
+    }
     prior.yaw_rad = WrapAngle(std::atan2(d.x(), -d.y()), options.yaw_min_rad);
     prior.pitch_rad = std::asin(std::clamp(d.z(), -1.0, 1.0));
   }
@@ -649,6 +757,7 @@ void SavePriorYaml(const HumanPrior& prior, const std::filesystem::path& path) {
   out << YAML::Key << "frame_interaction" << YAML::Value << prior.frame_interaction;
   out << YAML::Key << "frame_end" << YAML::Value << prior.frame_end;
   out << YAML::Key << "hand" << YAML::Value << HandSideName(prior.hand);
+  out << YAML::Key << "orientation_from" << YAML::Value << prior.orientation_from;
   if (prior.reach.limited) {
     // Where the human's hand went, for a person reading the file; the learner reads psi.
     out << YAML::Key << "reach" << YAML::Value << YAML::BeginMap;

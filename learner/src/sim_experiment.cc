@@ -37,8 +37,8 @@ SimTask::SimTask(const twin::Task& task, const twin::RobotModel& robot, std::uin
   const Detections parsed = ParseDetectionsJsonl(in, task.name + " demonstration");
   detections = parsed.frames;
   const calibration::CameraModel& cam = sim_robot_->camera();
-  human_video_ = MakeHumanVideo(frames, detections, cv::Size(cam.width_px, cam.height_px),
-                                options.agent_agnostic);
+  human_video_ = MakeHumanVideo(frames, detections, cv::Size(cam.width_px, cam.height_px), true);
+  human_video_raw_ = MakeHumanVideo(frames, detections, cv::Size(cam.width_px, cam.height_px), false);
 
   scene_ = std::make_unique<twin::Scene>(
       twin::SimScene(task, robot, X_BC_estimated, options.prior_trial.dry_run.scene, demo_seed));
@@ -48,11 +48,11 @@ SimTask::SimTask(const twin::Task& task, const twin::RobotModel& robot, std::uin
 
 SimTask::~SimTask() = default;
 
-WhirlTask SimTask::whirl_task() const {
+WhirlTask SimTask::whirl_task(bool agent_agnostic) const {
   WhirlTask t;
   t.name = task_.name;
   t.prior = prior_trial_.prior.psi;
-  t.human_video = human_video_;
+  t.human_video = agent_agnostic ? human_video_ : human_video_raw_;
   t.robot = &robot_;
   t.ik = &ik_;
   t.q_start = twin::StartPositions(task_, robot_);

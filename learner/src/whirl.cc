@@ -80,6 +80,7 @@ bool WhirlConfig::IsValid(std::string* why) const {
   if (max_attempts < 1) return fail("max_attempts must be >= 1");
   if (robot_mask_dilate_px < 0) return fail("robot_mask_dilate_px must be >= 0");
   if (video_frames < 2) return fail("video_frames must be >= 2");
+  if (test_samples < 1) return fail("test_samples must be >= 1");
   std::string sub;
   if (!cvae.IsValid(&sub)) return fail("cvae: " + sub);
   if (!augment.IsValid(&sub)) return fail("augment: " + sub);
@@ -144,8 +145,10 @@ void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& prog
                                   " positions, the robot " + std::to_string(t.robot->num_positions()));
     }
   }
+  if (std::none_of(tasks.begin(), tasks.end(), [](const WhirlTask& t) { return !t.evaluate_only; })) {
+    throw std::invalid_argument("WHIRL: every task is evaluate_only: nothing to train on");
+  }
   const int K = static_cast<int>(tasks.size());
-  const int M = config_.samples;
   std::vector<std::vector<cv::Mat>> human(K);
   std::vector<Eigen::VectorXf> condition(K);
   for (int k = 0; k < K; ++k) {
@@ -161,6 +164,7 @@ void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& prog
     std::vector<std::vector<Executed>> executed(K);
     for (int k = 0; k < K; ++k) {
       const WhirlTask& task = tasks[k];
+      const int M = task.evaluate_only ? config_.test_samples : config_.samples;
       for (int m = 0; m < M; ++m) {
         for (int attempt = 0; attempt < config_.max_attempts; ++attempt) {
           const std::uint64_t seed = DeriveSeed(config_.seed, {static_cast<std::uint64_t>(it),
@@ -173,11 +177,14 @@ void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& prog
           std::mt19937_64 rng(seed);
           const bool explore = std::uniform_real_distribution<double>(0.0, 1.0)(rng) <
                                config_.explore_probability;
-          if (it == 0 || !pi_) {
+          if (bc_) {
+            delta = bc_->Predict(condition[k]);
+            policy = "bc";
+          } else if (it == 0 || !pi_) {
             std::normal_distribution<double> normal(0.0, config_.sigma);
             for (int i = 0; i < 13; ++i) delta[i] = static_cast<float>(normal(rng));
             policy = "gaussian";
-          } else if (explore && pi_exp_) {
+          } else if (explore && pi_exp_ && !task.evaluate_only) {
             delta = pi_exp_->Sample(condition[k], DeriveSeed(seed, {1}));
             policy = "pi_exp";
           } else {
@@ -251,7 +258,7 @@ void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& prog
             store_.Append(r);
           }
           if (r.executed) {
-            executed[k].push_back({delta, r.cost, r.change, m});
+            if (!task.evaluate_only) executed[k].push_back({delta, r.cost, r.change, m});
             break;
           }
         }
@@ -267,6 +274,14 @@ void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& prog
         pi_ = std::make_unique<CvaePolicy>(CvaePolicy::Load(dir / "pi.bin"));
         pi_exp_ = std::make_unique<CvaePolicy>(CvaePolicy::Load(dir / "pi_exp.bin"));
       }
+      if (std::filesystem::exists(dir / "bc.bin")) {
+        bc_ = std::make_unique<RegressionPolicy>(RegressionPolicy::Load(dir / "bc.bin"));
+      }
+      continue;
+    }
+    if (config_.behaviour_cloning && bc_) {
+      // Behaviour cloning fits once, after iteration 0.
+      store_.WriteCheckpoint(it, [&](const std::filesystem::path& tmp) { bc_->Save(tmp / "bc.bin"); });
       continue;
     }
     std::vector<Eigen::VectorXf> c_task, x_task, c_exp, x_exp;
@@ -290,6 +305,13 @@ void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& prog
         for (std::size_t i = 0; i < v.size(); ++i) m.row(static_cast<Eigen::Index>(i)) = v[i].transpose();
         return m;
       };
+      if (config_.behaviour_cloning) {
+        bc_ = std::make_unique<RegressionPolicy>(condition_dim, 13, config_.cvae,
+                                                 DeriveSeed(config_.seed, {1000, 2}));
+        bc_->Fit(rows(c_task), rows(x_task), DeriveSeed(config_.seed, {1003, static_cast<std::uint64_t>(it)}));
+        store_.WriteCheckpoint(it, [&](const std::filesystem::path& tmp) { bc_->Save(tmp / "bc.bin"); });
+        continue;
+      }
       if (!pi_) {
         pi_ = std::make_unique<CvaePolicy>(condition_dim, 13, config_.cvae, DeriveSeed(config_.seed, {1000, 0}));
         pi_exp_ = std::make_unique<CvaePolicy>(condition_dim, 13, config_.cvae, DeriveSeed(config_.seed, {1000, 1}));

@@ -1,31 +1,41 @@
 #!/usr/bin/env bash
 # End-to-end test of `whirl demo --quick`: calibration, priors and 2 WHIRL iterations of 10
-# samples on a drawer, a door and a dishwasher in the simulated kitchen; its files; and a second
+# samples on a drawer, a door and a dishwasher in the simulated kitchen (4 samples on a test
+# instance of each); its files; and a second
 # run into the same folder refused (nothing recorded is overwritten). Usage: demo_cli_test.sh PATH/TO/whirl
 whirl="$1"
 . "$(dirname "$0")/common.sh"
 
 expect_code 0 "demo --quick" -- "$whirl" demo --quick --out "$work/demo"
-expect_text "$work/out" "1. Calibration from rendered tag views" "calibration step"
-expect_text "$work/out" "2. Priors from simulated human demonstrations" "prior step"
-expect_text "$work/out" "3. WHIRL: 2 iterations of 10 samples per task" "training step"
-for t in drawer_a door_a dishwasher_a; do expect_text "$work/out" "$t" "per-task line"; done
+expect_text "$work/out" "1. Per task: calibration from 12 rendered tag views" "calibration and prior step"
+expect_text "$work/out" "2. WHIRL: 2 iterations of 10 samples per training task (4 per test task)" "training step"
+for t in drawer_a door_a dishwasher_a drawer_d door_d dishwasher_d; do expect_text "$work/out" "$t" "per-task line"; done
 for f in results.json learning_curve.png report.md experiment/record.jsonl experiment/checkpoints/iter_001/pi.bin \
          calibration/drawer_a/calibration.yaml; do
   [ -f "$work/demo/$f" ] || fail "demo did not write $f"
 done
-# results.json: method -> task -> split -> success rate per iteration (2 iterations).
-python3 - "$work/demo/results.json" <<'PY' || fail "results.json is not as documented"
+# results.json: method -> task type -> split -> success rate per iteration (2 iterations), and the
+# rates equal the record's successes over its executed samples.
+python3 - "$work/demo/results.json" "$work/demo/experiment/record.jsonl" <<'PY' || fail "results.json is not as documented"
 import json, sys
 r = json.load(open(sys.argv[1]))
-for t in ("drawer_a", "door_a", "dishwasher_a"):
-    rates = r["WHIRL"][t]["train"]
-    assert len(rates) == 2, rates
-    assert all(x is None or 0.0 <= x <= 1.0 for x in rates), rates
+records = [json.loads(l) for l in open(sys.argv[2])]
+assert set(r) == {"about", "WHIRL"}, list(r)
+for t in ("drawer", "door", "dishwasher"):
+    for split in ("train", "test"):
+        rates = r["WHIRL"][t][split]
+        assert len(rates) == 2, rates
+        inst = [n for n, i in r["about"]["instances"].items() if i["type"] == t and i["split"] == split]
+        assert len(inst) == 1, inst
+        for it in range(2):
+            ex = [x for x in records if x["task"] == inst[0] and x["iteration"] == it and x["executed"]]
+            want = sum(bool(x["success"]) for x in ex) / len(ex) if ex else None
+            assert rates[it] == want, (t, split, it, rates[it], want)
 PY
-# The record: 3 tasks x 2 iterations x 10 samples, plus replacements of screened-out draws.
+# The record: 3 tasks x 2 iterations x 10 samples and 3 x 2 x 4 test samples, plus replacements
+# of screened-out draws.
 lines=$(wc -l < "$work/demo/experiment/record.jsonl")
-[ "$lines" -ge 60 ] || fail "record.jsonl has $lines lines, want >= 60"
+[ "$lines" -ge 84 ] || fail "record.jsonl has $lines lines, want >= 84"
 
 expect_code 2 "demo into a folder with an experiment" -- "$whirl" demo --quick --out "$work/demo"
 expect_text "$work/err" "holds a finished or interrupted demo" "refusal names the folder"

@@ -299,11 +299,18 @@ TEST(PriorTest, ExtractsTheDemonstratedWaypoints) {
   EXPECT_NEAR(p.t_end_s, p.frame_end / kFps, 1e-12);
   EXPECT_GT(p.t_mid_s, p.t_interaction_s);
   EXPECT_LT(p.t_mid_s, p.t_end_s);
-  // A drawer pull approached along -y of B: the neutral yaw. The direction comes from the last
-  // 10 cm of the reach, known to ~2-3 mm per end: 3° covers it.
+  // A drawer pull approached along -y of B, from above. The approach comes from the last 10 cm
+  // of the reach, known to ~2-3 mm per end: 3° covers it. The yaw and pitch come from the
+  // cabinet's front (normal +y of B: yaw 0, pitch 0), fitted to ~2,000 points with 1-5 mm of
+  // noise each: 1° covers it.
   EXPECT_TRUE(p.approach_from_track);
-  EXPECT_NEAR(p.yaw_rad, kTrueYaw, 3 * kDeg);
-  EXPECT_NEAR(p.pitch_rad, kTruePitch, 3 * kDeg);
+  EXPECT_NEAR(std::atan2(p.approach_B.x(), -p.approach_B.y()), kTrueYaw, 3 * kDeg);
+  EXPECT_NEAR(std::asin(p.approach_B.z()), kTruePitch, 3 * kDeg);
+  EXPECT_EQ(p.orientation_from, "surface");
+  EXPECT_GT(p.surface_inliers, 500);
+  EXPECT_NEAR(p.surface_normal_B.y(), 1.0, 1e-3) << p.surface_normal_B.transpose();
+  EXPECT_NEAR(p.yaw_rad, 0.0, 1 * kDeg);
+  EXPECT_NEAR(p.pitch_rad, 0.0, 1 * kDeg);
   EXPECT_FALSE(p.roll_from_wrist);
   EXPECT_EQ(p.roll_rad, 0.0);
   // A handle held: contact in ~88 % of the detected frames of the segment (12 % flicker).
@@ -318,6 +325,25 @@ TEST(PriorTest, ExtractsTheDemonstratedWaypoints) {
   EXPECT_EQ(psi.pitch_rad(), p.pitch_rad);
   EXPECT_EQ(psi.roll_rad(), p.roll_rad);
   EXPECT_TRUE(psi.gripper_closed());
+}
+
+TEST(PriorTest, OrientationFromTheApproachWhenAskedOrWithoutASurface) {
+  // Without the surface heuristic, the yaw and pitch are the approach's (3°: as above).
+  PriorOptions options;
+  options.orientation_from_surface = false;
+  const HumanPrior a = ExtractHumanPrior(DefaultDemo().detections, DefaultDemo().DepthSource(),
+                                         DefaultDemo().camera, DefaultDemo().X_BC, options);
+  EXPECT_EQ(a.orientation_from, "approach");
+  EXPECT_NEAR(a.yaw_rad, kTrueYaw, 3 * kDeg);
+  EXPECT_NEAR(a.pitch_rad, kTruePitch, 3 * kDeg);
+  // A surface too steep to be a front (the limit below its 0° tilt) falls back to the approach.
+  options.orientation_from_surface = true;
+  options.surface_max_tilt_rad = 1e-6;
+  const HumanPrior b = ExtractHumanPrior(DefaultDemo().detections, DefaultDemo().DepthSource(),
+                                         DefaultDemo().camera, DefaultDemo().X_BC, options);
+  EXPECT_EQ(b.orientation_from, "approach");
+  EXPECT_TRUE(b.surface_normal_B.allFinite());
+  EXPECT_NEAR(b.pitch_rad, kTruePitch, 3 * kDeg);
 }
 
 TEST(PriorTest, TrackCoversEveryFrame) {

@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -128,6 +130,90 @@ TEST(WhirlSafety, NoSampleThatFailsTheScreenReachesTheRobot) {
     int failed = 0;
     for (const twin::Trajectory& t : b->recorder.received()) failed += !independent.Check(t).ok;
     EXPECT_EQ(failed, 0) << b->task.name;
+  }
+  fs::remove_all(dir);
+}
+
+// Test instances (evaluate_only) are sampled and executed every iteration, from π only (never
+// π_exp: here every training sample of iteration >= 1 explores), and never fitted to: the
+// training task's record and the fitted policies are those of a run without the test task.
+TEST(WhirlBaselines, TestInstancesAreEvaluatedAndNeverFittedTo) {
+  Bench drawer("drawer_a", /*kitchen_scene=*/false), door("door_a", false);
+  const std::unique_ptr<VideoEncoder> encoder = MakeBuiltinEncoder();
+  WhirlConfig config = Quick();
+  config.iterations = 3;
+  config.samples = 6;
+  config.elites = 3;
+  config.test_samples = 4;
+  config.explore_probability = 1.0;
+  const fs::path a = whirl::testing::UniqueTempPath("whirl_eval_a"), b = whirl::testing::UniqueTempPath("whirl_eval_b");
+  fs::remove_all(a);
+  fs::remove_all(b);
+  ExperimentStore store_a = ExperimentStore::Create(a), store_b = ExperimentStore::Create(b);
+  Whirl(config, *encoder, store_a).Train({drawer.Task(GreyVideo(100))});
+  WhirlTask test = door.Task(GreyVideo(160));
+  test.evaluate_only = true;
+  Whirl(config, *encoder, store_b).Train({drawer.Task(GreyVideo(100)), test});
+
+  std::vector<std::string> train_a, train_b;
+  std::map<int, int> test_per_iteration;
+  for (const SampleRecord& r : store_a.records()) train_a.push_back(SampleRecordJson(r));
+  for (const SampleRecord& r : store_b.records()) {
+    if (r.task == "drawer_a") {
+      train_b.push_back(SampleRecordJson(r));
+      if (r.iteration > 0) {
+        EXPECT_EQ(r.policy, "pi_exp");
+      }
+    } else {
+      EXPECT_EQ(r.task, "door_a");
+      EXPECT_EQ(r.policy, r.iteration == 0 ? "gaussian" : "pi") << "iteration " << r.iteration;
+      if (r.attempt == 0) ++test_per_iteration[r.iteration];
+    }
+  }
+  EXPECT_EQ(train_a, train_b);
+  EXPECT_EQ(test_per_iteration, (std::map<int, int>{{0, 4}, {1, 4}, {2, 4}}));
+  for (int it = 0; it < 3; ++it) {
+    const std::string name = "checkpoints/iter_00" + std::to_string(it) + "/pi.bin";
+    EXPECT_EQ(FileText(a / name), FileText(b / name)) << name;
+  }
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+// Behaviour cloning: one L2 fit to iteration 0's elites; every later sample is its prediction
+// (the same ΔΨ for the task), and no CVAE is fitted.
+TEST(WhirlBaselines, BehaviourCloningFitsOnceAndExecutesItsPrediction) {
+  Bench drawer("drawer_a", /*kitchen_scene=*/false);
+  const std::unique_ptr<VideoEncoder> encoder = MakeBuiltinEncoder();
+  WhirlConfig config = Quick();
+  config.iterations = 3;
+  config.samples = 6;
+  config.elites = 3;
+  config.behaviour_cloning = true;
+  const fs::path dir = whirl::testing::UniqueTempPath("whirl_bc");
+  fs::remove_all(dir);
+  ExperimentStore store = ExperimentStore::Create(dir);
+  Whirl whirl(config, *encoder, store);
+  whirl.Train({drawer.Task(GreyVideo(100))});
+  ASSERT_NE(whirl.bc_policy(), nullptr);
+  EXPECT_EQ(whirl.policy(), nullptr);
+  std::optional<std::array<double, 13>> first;
+  int bc = 0;
+  for (const SampleRecord& r : store.records()) {
+    if (r.iteration == 0) {
+      EXPECT_EQ(r.policy, "gaussian");
+      continue;
+    }
+    EXPECT_EQ(r.policy, "bc");
+    ++bc;
+    if (!first) first = r.delta_psi;
+    EXPECT_EQ(r.delta_psi, *first);
+  }
+  EXPECT_GE(bc, 12);
+  for (int it = 0; it < 3; ++it) {
+    const fs::path c = dir / ("checkpoints/iter_00" + std::to_string(it));
+    EXPECT_TRUE(fs::exists(c / "bc.bin")) << c;
+    EXPECT_FALSE(fs::exists(c / "pi.bin")) << c;
   }
   fs::remove_all(dir);
 }

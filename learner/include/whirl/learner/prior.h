@@ -123,6 +123,27 @@ struct PriorOptions {
   /// The yaw is wrapped into [yaw_min_rad, yaw_min_rad + 2π): the Stretch's joint_wrist_yaw
   /// lower limit, so that a yaw within its range (−1.75 .. 4.0 rad) is expressed in it.
   double yaw_min_rad = -1.75;
+  /// The Stretch's heuristic (the paper's robot-specific f_map for the wrist): its gripper goes
+  /// straight at the surface the handle is on, where a person's hand comes in obliquely from the
+  /// side their arm is on. When true, the yaw and pitch point along −n, n the normal of the
+  /// surface around h_interaction, fitted (RANSAC, then least squares on the inliers) to the depth
+  /// of the frame at t_interaction within `surface_radius_m` of h_interaction, outside the hand's
+  /// box grown by `surface_box_grow`. Inliers lie within `surface_inlier_m` of the plane; fewer
+  /// than `surface_min_inliers`, or a normal more than `surface_max_tilt_rad` from horizontal (a
+  /// worktop, not a front), and the approach direction is used
+  /// (HumanPrior::orientation_from = "approach"). Only planes whose normal is within
+  /// `surface_max_from_approach_rad` of the approach direction are candidates: a person reaches
+  /// towards the front the handle is on, if obliquely (up to ~30° in the simulated
+  /// demonstrations), and a side panel or the door's edge next to the handle is ~90° off. The
+  /// refitted normal must be within it too (a front seen at a grazing angle has few pixels, and
+  /// its inliers may mix with the panel's), or the approach direction is used.
+  bool orientation_from_surface = true;
+  double surface_max_from_approach_rad = 1.0;
+  double surface_radius_m = 0.15;
+  double surface_box_grow = 1.5;
+  double surface_inlier_m = 0.01;
+  int surface_min_inliers = 100;
+  double surface_max_tilt_rad = 0.7;
 
   // --- f_map: gripper ---
   /// Ψ[12] = 1 (closed) when at least this fraction of the frames of the contact segment in which
@@ -180,6 +201,13 @@ struct HumanPrior {
   Eigen::Vector3d approach_B = -Eigen::Vector3d::UnitY();
   /// False when the track gave no approach (neutral yaw and pitch used).
   bool approach_from_track = false;
+  /// The unit normal of the surface around h_interaction in B (towards the camera), NaN when none
+  /// was fitted, and the inliers it was fitted to.
+  Eigen::Vector3d surface_normal_B{NAN, NAN, NAN};
+  int surface_inliers = 0;
+  /// Where the yaw and pitch come from: "surface" (along −surface_normal_B), "approach"
+  /// (approach_B) or "neutral".
+  std::string orientation_from = "neutral";
   /// True when the roll comes from FrankMocap's wrist orientation (else 0).
   bool roll_from_wrist = false;
   /// Ψ[12] >= 0.5; and the fraction of the segment's detected frames with state 3 or 4.

@@ -25,7 +25,6 @@ struct SimTaskOptions {
   SimulatedRobotOptions robot;
   /// Every `human_video_stride`-th frame of the demonstration goes into V (15: 2 fps at 30 fps).
   int human_video_stride = 15;
-  bool agent_agnostic = true;
 };
 
 class SimTask {
@@ -39,8 +38,10 @@ class SimTask {
   SimTask(const SimTask&) = delete;
   SimTask& operator=(const SimTask&) = delete;
 
-  /// The loop's view of this task (pointers into this object).
-  WhirlTask whirl_task() const;
+  /// The loop's view of this task (pointers into this object). Its human video is agent-agnostic
+  /// (the hands masked and inpainted) when `agent_agnostic`, raw when not (the ablation); it must
+  /// match WhirlConfig::agent_agnostic.
+  WhirlTask whirl_task(bool agent_agnostic = true) const;
   const twin::Task& task() const { return task_; }
   const PriorTrial& prior_trial() const { return prior_trial_; }
   SimulatedRobot& robot() { return *sim_robot_; }
@@ -52,7 +53,7 @@ class SimTask {
   calibration::Pose X_BC_;
   twin::StretchIk ik_;
   PriorTrial prior_trial_;
-  std::vector<cv::Mat> human_video_;
+  std::vector<cv::Mat> human_video_, human_video_raw_;
   std::unique_ptr<twin::Scene> scene_;
   std::unique_ptr<twin::Screen> screen_;
   std::unique_ptr<SafetyFilter> filter_;

@@ -63,6 +63,14 @@ struct WhirlConfig {
   int max_attempts = 10;
   /// Mask and inpaint the agents before encoding (false: the raw videos; an ablation).
   bool agent_agnostic = true;
+  /// Behaviour cloning (the paper's BC baseline): after iteration 0, one L2 regression
+  /// (RegressionPolicy) fitted to the elites, and no more fitting; later iterations execute its
+  /// prediction. No exploration policy.
+  bool behaviour_cloning = false;
+  /// Samples per iteration of a task that is only evaluated (WhirlTask::evaluate_only): drawn
+  /// as the training tasks' are (Gaussian at iteration 0, then from π, never from π_exp), never
+  /// fitted to.
+  int test_samples = 10;
   std::uint64_t seed = 0;
   CvaeOptions cvae;
   AugmentOptions augment;
@@ -84,6 +92,9 @@ WhirlConfig LoadWhirlConfigYaml(const std::filesystem::path& path);
 /// One task as the learner sees it.
 struct WhirlTask {
   std::string name;
+  /// A test instance: sampled and executed each iteration (WhirlConfig::test_samples) to measure
+  /// how the policy generalises, never fitted to.
+  bool evaluate_only = false;
   /// Ψ_k, from the human video (learner/prior.h).
   twin::Psi prior;
   /// V_k: the demonstration's frames as they go into Φ — agent-agnostic (MakeHumanVideo) unless
@@ -133,6 +144,8 @@ class Whirl {
   /// The policies after the last fitted iteration (null before the first fit).
   const CvaePolicy* policy() const { return pi_.get(); }
   const CvaePolicy* exploration_policy() const { return pi_exp_.get(); }
+  /// Behaviour cloning's regressor (null unless WhirlConfig::behaviour_cloning, after iteration 0).
+  const RegressionPolicy* bc_policy() const { return bc_.get(); }
   /// c = Φ(V) for a human video.
   Eigen::VectorXf Condition(const std::vector<cv::Mat>& human_video) const;
 
@@ -141,6 +154,7 @@ class Whirl {
   const VideoEncoder& encoder_;
   ExperimentStore& store_;
   std::unique_ptr<CvaePolicy> pi_, pi_exp_;
+  std::unique_ptr<RegressionPolicy> bc_;
 };
 
 /// `n` frames evenly spaced from the first to the last (the nearest), or all when there are fewer.

@@ -1,0 +1,238 @@
+#include "sim_setup.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <opencv2/imgproc.hpp>
+
+#include "plot.h"
+
+#include "whirl/calibration/camera_to_base.h"
+#include "whirl/calibration/dataset.h"
+#include "whirl/calibration/tag_detector.h"
+#include "whirl/twin/sim_calibration.h"
+
+namespace whirl::apps {
+
+namespace fs = std::filesystem;
+
+calibration::Pose CalibrateSimTask(const twin::Task& task, const twin::RobotModel& robot,
+                                   const fs::path& dir, int poses, std::uint64_t seed,
+                                   std::string* line) {
+  twin::SimCalibrationOptions o;
+  o.poses = poses;
+  o.seed = seed;
+  const twin::SimCalibrationTruth truth = twin::WriteSimCalibrationDataset(task, robot, o, dir);
+  const calibration::CalibrationDataset ds = calibration::LoadCalibrationDataset(dir);
+  calibration::TagDetectorOptions detector_options;
+  detector_options.family = ds.tag.family;
+  calibration::TagDetector detector(detector_options);
+  std::vector<calibration::FrameReport> rejected;
+  const auto observations = calibration::ExtractObservations(ds, detector, &rejected);
+  const calibration::CalibrationResult r =
+      calibration::SolveCameraToBase(ds.camera, ds.tag, observations, rejected, {});
+  calibration::SaveCalibrationYaml(r, dir / "calibration.yaml");
+  if (line != nullptr) {
+    const calibration::Pose error = truth.X_BC.inverse() * r.X_BC;
+    char buffer[256];
+    std::snprintf(buffer, sizeof(buffer),
+                  "%-13s %d frames, X_BC off by %.1f mm and %.3f deg (rms %.2f px)",
+                  task.name.c_str(), r.frames_used, 1e3 * error.translation().norm(),
+                  Eigen::AngleAxisd(error.linear()).angle() * 180.0 / M_PI, r.rms_reprojection_px);
+    *line = buffer;
+  }
+  return r.X_BC;
+}
+
+SimSetup::SimSetup(const std::vector<fs::path>& task_files, const fs::path& calibration_dir,
+                   const SimSetupOptions& options,
+                   const std::function<void(const std::string&)>& print) {
+  if (task_files.empty()) throw std::invalid_argument("no tasks");
+  // Train instances first, then test ones, each in the order given.
+  std::vector<std::unique_ptr<twin::Task>> loaded;
+  for (const fs::path& f : task_files) loaded.push_back(std::make_unique<twin::Task>(twin::LoadTaskYaml(f)));
+  for (auto split : {twin::TaskSplit::kTrain, twin::TaskSplit::kTest}) {
+    for (auto& t : loaded) {
+      if (t && t->split == split) tasks_.push_back(std::move(t));
+    }
+  }
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (tasks_[i]->name == tasks_[j]->name) {
+        throw std::invalid_argument("task '" + tasks_[i]->name + "' is given twice");
+      }
+    }
+  }
+  robot_ = std::make_unique<twin::RobotModel>(twin::RobotModel::LoadUrdf(tasks_.front()->robot_urdf));
+  for (const auto& t : tasks_) {
+    std::string line;
+    const calibration::Pose X_BC = CalibrateSimTask(*t, *robot_, calibration_dir / t->name,
+                                                    options.calibration_poses,
+                                                    options.calibration_seed, &line);
+    sims_.push_back(std::make_unique<learner::SimTask>(*t, *robot_, options.demo_seed, X_BC, options.sim));
+    const learner::PriorTrial& p = sims_.back()->prior_trial();
+    char more[256];
+    std::snprintf(more, sizeof(more),
+                  "; %s; prior waypoints %.1f / %.1f / %.1f cm from the hand's truth, it %s",
+                  twin::ToString(t->split), 100 * p.error_interaction_m, 100 * p.error_mid_m,
+                  100 * p.error_end_m,
+                  !p.executed ? ("is screened out: " + p.verdict.reason).c_str()
+                  : p.success ? "succeeds"
+                  : p.outcome.stopped ? "fails (a guarded stop)"
+                                      : "fails");
+    if (print) print(line + more);
+  }
+}
+
+SimSetup::~SimSetup() = default;
+
+std::vector<learner::WhirlTask> SimSetup::WhirlTasks(bool agent_agnostic, const TaskFilter& include) const {
+  std::vector<learner::WhirlTask> out;
+  for (std::size_t i = 0; i < sims_.size(); ++i) {
+    if (include && !include(*tasks_[i])) continue;
+    out.push_back(sims_[i]->whirl_task(agent_agnostic));
+    out.back().evaluate_only = tasks_[i]->split == twin::TaskSplit::kTest;
+  }
+  return out;
+}
+
+Json SimSetup::PriorSummary() const {
+  Json j = Json::object();
+  for (const auto& s : sims_) {
+    const learner::PriorTrial& p = s->prior_trial();
+    j[s->task().name] = {{"type", twin::ToString(s->task().type)},
+                         {"split", twin::ToString(s->task().split)},
+                         {"success", p.success},
+                         {"executed", p.executed},
+                         {"screen", p.verdict.reason}};
+  }
+  return j;
+}
+
+int SamplesPerRun(const learner::WhirlConfig& config, const SimSetup& setup, const TaskFilter& include) {
+  int n = 0;
+  for (const auto& t : setup.tasks()) {
+    if (include && !include(*t)) continue;
+    n += t->split == twin::TaskSplit::kTest ? config.test_samples : config.samples;
+  }
+  return n * config.iterations;
+}
+
+std::vector<learner::SampleRecord> RunExperiment(const learner::WhirlConfig& config,
+                                                 const SimSetup& setup, const fs::path& dir,
+                                                 const std::function<void(int, int)>& progress,
+                                                 const TaskFilter& include) {
+  learner::ExperimentStore store = fs::exists(dir / "record.jsonl")
+                                       ? learner::ExperimentStore::Resume(dir)
+                                       : learner::ExperimentStore::Create(dir);
+  const std::unique_ptr<learner::VideoEncoder> encoder = learner::MakeBuiltinEncoder();
+  learner::Whirl whirl(config, *encoder, store);
+  const int total = SamplesPerRun(config, setup, include);
+  int done = 0;
+  whirl.Train(setup.WhirlTasks(config.agent_agnostic, include), [&](int, const std::string&, int, int) {
+    if (progress) progress(++done, total);
+  });
+  return store.records();
+}
+
+Counts& Counts::operator+=(const Counts& o) {
+  executed += o.executed;
+  success += o.success;
+  for (const auto& [reason, n] : o.screened_out) screened_out[reason] += n;
+  return *this;
+}
+
+RecordCounts CountRecord(const std::vector<learner::SampleRecord>& records, int iterations) {
+  RecordCounts counts;
+  for (const learner::SampleRecord& r : records) {
+    if (r.iteration < 0 || r.iteration >= iterations) continue;
+    std::vector<Counts>& per = counts[r.task];
+    per.resize(iterations);
+    Counts& c = per[r.iteration];
+    if (r.executed) {
+      ++c.executed;
+      c.success += r.success.value_or(false);
+    } else {
+      ++c.screened_out[r.verdict];
+    }
+  }
+  return counts;
+}
+
+Json Rate(const Counts& c) {
+  return c.executed > 0 ? Json(static_cast<double>(c.success) / c.executed) : Json(nullptr);
+}
+
+void AddByType(const RecordCounts& counts, const SimSetup& setup, int iterations, TypeCounts* into) {
+  for (const auto& t : setup.tasks()) {
+    std::vector<Counts>& sum = (*into)[twin::ToString(t->type)][twin::ToString(t->split)];
+    sum.resize(iterations);
+    const auto it = counts.find(t->name);
+    if (it == counts.end()) continue;
+    for (int i = 0; i < iterations && i < static_cast<int>(it->second.size()); ++i) sum[i] += it->second[i];
+  }
+}
+
+Json RatesJson(const TypeCounts& counts) {
+  Json j = Json::object();
+  for (const auto& [type, splits] : counts) {
+    for (const auto& [split, per] : splits) {
+      Json rates = Json::array();
+      for (const Counts& c : per) rates.push_back(Rate(c));
+      j[type][split] = rates;
+    }
+  }
+  return j;
+}
+
+void DrawLearningCurves(const Json& results, const std::vector<std::string>& methods,
+                        const std::string& title, int iterations, const fs::path& path) {
+  const cv::Scalar colours[] = {{200, 80, 30}, {40, 160, 40}, {40, 40, 200}, {150, 60, 150}, {0, 140, 200}};
+  std::vector<std::string> types, splits;
+  for (const std::string& m : methods) {
+    if (!results.contains(m)) continue;
+    for (const auto& [type, by_split] : results[m].items()) {
+      if (std::find(types.begin(), types.end(), type) == types.end()) types.push_back(type);
+      for (const auto& [split, rates] : by_split.items()) {
+        if (std::find(splits.begin(), splits.end(), split) == splits.end()) splits.push_back(split);
+      }
+    }
+  }
+  std::sort(splits.begin(), splits.end(), [](const std::string& a, const std::string& b) { return a > b; });  // train first
+  const int panel_w = 380, panel_h = 280, header = 30;
+  const int cols = std::max<int>(1, types.size()), rows = std::max<int>(1, splits.size());
+  cv::Mat canvas(header + rows * panel_h, cols * panel_w, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(canvas, title, {10, 21}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
+  for (int r = 0; r < static_cast<int>(splits.size()); ++r) {
+    for (int c = 0; c < static_cast<int>(types.size()); ++c) {
+      Chart chart;
+      chart.title = types[c] + ", " + splits[r] + " instances";
+      chart.x_label = "iteration";
+      chart.y_label = "success rate";
+      chart.x_min = -0.2;
+      chart.x_max = iterations - 0.8;
+      chart.y_min = 0.0;
+      chart.y_max = 1.05;
+      int k = 0;
+      for (const std::string& m : methods) {
+        Series s;
+        s.kind = Series::Kind::kLine;
+        s.colour = colours[k++ % 5];
+        s.label = m;
+        if (!results.contains(m) || !results[m].contains(types[c]) || !results[m][types[c]].contains(splits[r])) continue;
+        const Json& rates = results[m][types[c]][splits[r]];
+        for (std::size_t i = 0; i < rates.size(); ++i) {
+          if (rates[i].is_null()) continue;
+          s.x.push_back(static_cast<double>(i));
+          s.y.push_back(rates[i].get<double>());
+        }
+        chart.series.push_back(s);
+      }
+      chart.Draw(canvas, cv::Rect(c * panel_w, header + r * panel_h, panel_w, panel_h));
+    }
+  }
+  WritePng(path.string(), canvas);
+}
+
+}  // namespace whirl::apps

@@ -1,0 +1,337 @@
+// `whirl study`: WHIRL, its ablations and behaviour cloning (the paper's Table 1) in the simulated
+// kitchen, over seeds, on train and test instances (docs/learner.md, "whirl study"; the figures
+// are in docs/results.md). Per seed: every task calibrated from its own tag views, its prior
+// extracted from its own demonstration; then each method trained in its own experiment folder.
+// An interrupted study resumes: run the same command again.
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "commands.h"
+#include "progress.h"
+#include "sim_setup.h"
+#include "whirl/calibration/file_io.h"
+#include "whirl/learner/experiment_store.h"
+#include "whirl/learner/whirl.h"
+#include "whirl/twin/task.h"
+
+namespace whirl::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct StudyOptions {
+  int seeds = 3;
+  std::uint64_t first_seed = 0;
+  std::string out;
+  std::string config;
+  std::string tasks_dir = std::string(WHIRL_ASSETS_DIR) + "/tasks";
+  std::vector<std::string> tasks;  // names; empty: every task in tasks_dir
+  std::vector<std::string> methods = {"WHIRL", "no exploration", "no agent-agnostic", "BC"};
+  int threads = 2;
+  bool quick = false;
+};
+
+struct Method {
+  std::string name;
+  learner::WhirlConfig config;
+  /// Its iteration 0 is WHIRL's (the same draws and cost): copied from WHIRL's record and
+  /// replayed, which checks that it is.
+  bool shares_iteration0 = false;
+};
+
+std::vector<Method> Methods(const learner::WhirlConfig& base, const std::vector<std::string>& names) {
+  std::vector<Method> out;
+  for (const std::string& n : names) {
+    Method m{n, base, false};
+    if (n == "WHIRL") {
+    } else if (n == "no exploration") {
+      m.config.explore_probability = 0.0;
+      m.shares_iteration0 = true;
+    } else if (n == "no agent-agnostic") {
+      m.config.agent_agnostic = false;
+    } else if (n == "BC") {
+      m.config.behaviour_cloning = true;
+      m.config.explore_probability = 0.0;
+      m.config.iterations = std::min(2, base.iterations);
+      m.shares_iteration0 = true;
+    } else {
+      throw std::invalid_argument("--methods: unknown method '" + n +
+                                  "' (WHIRL, no exploration, no agent-agnostic, BC)");
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
+// A folder name for a method.
+std::string Slug(const std::string& name) {
+  std::string s;
+  for (char c : name) s += (std::isalnum(static_cast<unsigned char>(c)) ? static_cast<char>(std::tolower(c)) : '_');
+  return s;
+}
+
+std::string Percent(const Json& rate) {
+  return rate.is_null() ? std::string("—")
+                        : std::to_string(static_cast<int>(std::lround(100 * rate.get<double>()))) + " %";
+}
+
+void RunStudy(const StudyOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (options.seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
+  learner::WhirlConfig base =
+      options.config.empty() ? learner::WhirlConfig{} : learner::LoadWhirlConfigYaml(options.config);
+  if (options.quick) {
+    base.iterations = 2;
+    base.samples = 6;
+    base.elites = 3;
+    base.test_samples = 3;
+    base.cvae.epochs = 50;
+  }
+  const std::vector<Method> methods = Methods(base, options.methods);
+  bool has_whirl = false;
+  for (const Method& m : methods) has_whirl |= m.name == "WHIRL";
+
+  std::vector<fs::path> task_files;
+  if (options.tasks.empty()) {
+    for (const twin::Task& t : twin::LoadTasks(options.tasks_dir)) task_files.push_back(t.file);
+  } else {
+    for (const std::string& n : options.tasks) task_files.push_back(fs::path(options.tasks_dir) / (n + ".yaml"));
+  }
+  const fs::path out(options.out);
+  fs::create_directories(out);
+
+  std::mutex print_mutex;
+  auto print = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(print_mutex);
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  };
+  print("whirl study: " + std::to_string(options.seeds) + " seeds, " + std::to_string(task_files.size()) +
+        " tasks, methods: " + [&] {
+          std::string s;
+          for (const Method& m : methods) s += (s.empty() ? "" : ", ") + m.name;
+          return s;
+        }());
+
+  // Per seed: the setup's counts by method.
+  struct SeedResult {
+    std::uint64_t seed = 0;
+    std::map<std::string, TypeCounts> by_method;
+    std::map<std::string, RecordCounts> instances;
+    Json prior;
+    std::string error;
+  };
+  std::vector<SeedResult> results(options.seeds);
+  std::atomic<int> next{0};
+  std::mutex progress_mutex;
+  std::unique_ptr<Progress> progress;
+  std::atomic<int> done{0};
+  int total = 0;
+  std::once_flag total_once;
+
+  auto run_seed = [&](int i) {
+    SeedResult& r = results[i];
+    r.seed = options.first_seed + i;
+    const fs::path dir = out / ("seed_" + std::to_string(r.seed));
+    SimSetupOptions so;
+    so.calibration_poses = options.quick ? 12 : 20;
+    so.calibration_seed = r.seed;
+    so.demo_seed = r.seed + 1;
+    const SimSetup setup(task_files, dir / "calibration", so, [&](const std::string& line) {
+      print("  seed " + std::to_string(r.seed) + ": " + line);
+    });
+    r.prior = setup.PriorSummary();
+    {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      std::call_once(total_once, [&] {
+        // Replayed samples (WHIRL's iteration 0 in the methods that share it) count as done.
+        for (const Method& m : methods) total += SamplesPerRun(m.config, setup);
+        total *= options.seeds;
+        progress = std::make_unique<Progress>("samples", total);
+      });
+    }
+    // One policy per task type, trained on its training instances and evaluated on its test ones
+    // (the paper's Table 1 trains a policy per task). The type's learner seed is derived from the
+    // seed and the type, so that the types' draws are independent.
+    std::vector<std::string> types;
+    for (const auto& t : setup.tasks()) {
+      const std::string type = twin::ToString(t->type);
+      if (std::find(types.begin(), types.end(), type) == types.end()) types.push_back(type);
+    }
+    for (std::size_t ti = 0; ti < types.size(); ++ti) {
+    const std::string type = types[ti];
+    const TaskFilter of_type = [type](const twin::Task& t) { return type == twin::ToString(t.type); };
+    std::vector<learner::SampleRecord> whirl_record;
+    for (const Method& m : methods) {
+      learner::WhirlConfig config = m.config;
+      config.seed = learner::DeriveSeed(r.seed, {static_cast<std::uint64_t>(ti)});
+      const fs::path experiment = dir / Slug(m.name) / type;
+      const int before = [&] {
+        if (!fs::exists(experiment / "record.jsonl")) return 0;
+        return static_cast<int>(learner::ExperimentStore::Resume(experiment).records().size());
+      }();
+      if (m.shares_iteration0 && has_whirl && before == 0 && !whirl_record.empty()) {
+        learner::ExperimentStore store = learner::ExperimentStore::Create(experiment);
+        for (const learner::SampleRecord& s : whirl_record) {
+          if (s.iteration == 0) store.Append(s);
+        }
+      }
+      int last = 0;
+      const std::vector<learner::SampleRecord> record = RunExperiment(
+          config, setup, experiment,
+          [&](int d, int) {
+            const int now = done.fetch_add(d - last) + (d - last);
+            last = d;
+            std::lock_guard<std::mutex> lock(progress_mutex);
+            progress->Update(now);
+          },
+          of_type);
+      if (m.name == "WHIRL") whirl_record = record;
+      const RecordCounts counts = CountRecord(record, config.iterations);
+      TypeCounts mine;
+      AddByType(counts, setup, config.iterations, &mine);
+      r.by_method[m.name][type] = mine[type];
+      for (const auto& [task, per] : counts) r.instances[m.name][task] = per;
+      std::string line = "  seed " + std::to_string(r.seed) + ", " + type + ", " + m.name + ":";
+      for (const auto& [split, per] : mine[type]) {
+        line += "  " + split + " ";
+        for (std::size_t it = 0; it < per.size(); ++it) line += (it ? " / " : "") + Percent(Rate(per[it]));
+      }
+      print(line);
+    }
+    }
+  };
+  std::vector<std::thread> pool;
+  const int threads = std::max(1, std::min(options.threads, options.seeds));
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&] {
+      for (int i = next++; i < options.seeds; i = next++) {
+        try {
+          run_seed(i);
+        } catch (const std::exception& e) {
+          results[i].error = e.what();
+          print("seed " + std::to_string(options.first_seed + i) + " failed: " + e.what());
+        }
+      }
+    });
+  }
+  for (std::thread& t : pool) t.join();
+  for (const SeedResult& r : results) {
+    if (!r.error.empty()) throw std::runtime_error("seed " + std::to_string(r.seed) + ": " + r.error);
+  }
+
+  // Pooled over seeds (every executed sample weighs the same).
+  Json json;
+  std::string command = "whirl study --seeds " + std::to_string(options.seeds) + " --first-seed " +
+                        std::to_string(options.first_seed) + (options.quick ? " --quick" : "");
+  json["about"]["command"] = command;
+  json["about"]["note"] =
+      "keys other than 'about' are methods: method -> task type -> split -> success rate per "
+      "iteration (iteration 0: Gaussian samples around the prior), pooled over seeds and instances";
+  for (const SeedResult& r : results) json["about"]["seeds"].push_back(r.seed);
+  json["about"]["iterations"] = base.iterations;
+  json["about"]["samples"] = base.samples;
+  json["about"]["test_samples"] = base.test_samples;
+  for (const Method& m : methods) {
+    TypeCounts pooled;
+    for (const SeedResult& r : results) {
+      for (const auto& [type, splits] : r.by_method.at(m.name)) {
+        for (const auto& [split, per] : splits) {
+          std::vector<Counts>& sum = pooled[type][split];
+          sum.resize(per.size());
+          for (std::size_t it = 0; it < per.size(); ++it) sum[it] += per[it];
+        }
+      }
+    }
+    json[m.name] = RatesJson(pooled);
+    for (const SeedResult& r : results) {
+      const std::string seed = std::to_string(r.seed);
+      json["about"]["per_seed"][seed][m.name] = RatesJson(r.by_method.at(m.name));
+      for (const auto& [task, per] : r.instances.at(m.name)) {
+        Json rates = Json::array();
+        for (const Counts& c : per) rates.push_back(Rate(c));
+        json["about"]["per_seed"][seed]["instances"][m.name][task] = rates;
+      }
+      json["about"]["per_seed"][seed]["prior"] = r.prior;
+    }
+  }
+  calibration::WriteTextFileAtomically(out / "results.json", json.dump(2) + "\n");
+  std::vector<std::string> names;
+  for (const Method& m : methods) names.push_back(m.name);
+  DrawLearningCurves(json, names, "whirl study: success per iteration, pooled over seeds", base.iterations,
+                     out / "learning_curves.png");
+
+  // The Table 1 shape: a row per method, the last iteration's rate per type and split.
+  std::ostringstream md;
+  md << "# whirl study\n\n`" << command << "`, " << static_cast<int>(std::chrono::duration<double>(
+                                                      std::chrono::steady_clock::now() - start)
+                                                      .count())
+     << " s. Success at each method's last iteration (WHIRL and its ablations: iteration "
+     << base.iterations - 1 << "; BC: its one fit), pooled over seeds and instances; iteration 0 "
+     << "in brackets.\n\n| method |";
+  std::vector<std::pair<std::string, std::string>> columns;
+  for (const auto& [type, splits] : json[methods.front().name].items()) {
+    for (const std::string split : {"train", "test"}) {
+      if (splits.contains(split)) columns.emplace_back(type, split);
+    }
+  }
+  for (const auto& [type, split] : columns) md << " " << type << " (" << split << ") |";
+  md << "\n|---|";
+  for (std::size_t i = 0; i < columns.size(); ++i) md << "---|";
+  md << "\n";
+  std::printf("\n%-18s", "method");
+  for (const auto& [type, split] : columns) std::printf(" %18s", (type + "/" + split).c_str());
+  std::printf("\n");
+  for (const Method& m : methods) {
+    md << "| " << m.name << " |";
+    std::printf("%-18s", m.name.c_str());
+    for (const auto& [type, split] : columns) {
+      const Json& rates = json[m.name][type][split];
+      const std::string cell = Percent(rates.back()) + " (" + Percent(rates.front()) + ")";
+      md << " " << cell << " |";
+      std::printf(" %18s", cell.c_str());
+    }
+    md << "\n";
+    std::printf("\n");
+  }
+  md << "\n![learning curves](learning_curves.png)\n";
+  calibration::WriteTextFileAtomically(out / "summary.md", md.str());
+  std::printf("\nwrote results.json, summary.md, learning_curves.png and an experiment per seed and method to %s\n",
+              out.string().c_str());
+}
+
+}  // namespace
+
+void AddStudyCommand(CLI::App& app, int* exit_code) {
+  CLI::App* cmd = app.add_subcommand(
+      "study", "WHIRL, its ablations and BC (the paper's Table 1) over seeds, on train and test instances");
+  auto o = std::make_shared<StudyOptions>();
+  cmd->add_option("--seeds", o->seeds, "Seeds (demonstrations, calibration views, learner)")->capture_default_str();
+  cmd->add_option("--first-seed", o->first_seed, "First seed")->capture_default_str();
+  cmd->add_option("--out", o->out, "Output folder (an interrupted study there is resumed)")->required();
+  cmd->add_option("--config", o->config, "WHIRL's parameters (YAML, as assets/config/whirl.yaml)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--tasks-dir", o->tasks_dir, "Folder of task YAMLs")->capture_default_str();
+  cmd->add_option("--tasks", o->tasks, "Task names in --tasks-dir (default: all of them)")->delimiter(',');
+  cmd->add_option("--methods", o->methods, "Methods, comma-separated")->delimiter(',')->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Seeds run in parallel")->capture_default_str();
+  cmd->add_flag("--quick", o->quick, "2 iterations of 6 samples (3 per test task): a check, not a measurement");
+  cmd->callback([=] {
+    RunStudy(*o);
+    *exit_code = 0;
+  });
+}
+
+}  // namespace whirl::apps

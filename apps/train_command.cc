@@ -1,0 +1,237 @@
+// `whirl train --config exp.yaml --out DIR` and `whirl train --resume DIR`: WHIRL on a user's own
+// tasks (docs/learner.md, "whirl train"). exp.yaml names the task files, WHIRL's parameters and
+// the seeds (assets/config/experiment.yaml is an example). The experiment folder keeps a resolved
+// copy of both, so that `--resume DIR` continues the run with exactly what it started with.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "commands.h"
+#include "progress.h"
+#include "sim_setup.h"
+#include "whirl/calibration/file_io.h"
+#include "whirl/calibration/yaml_file.h"
+#include "whirl/learner/whirl.h"
+#include "whirl/twin/task.h"
+
+namespace whirl::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Experiment {
+  std::vector<fs::path> tasks;  // absolute
+  fs::path whirl_config;        // absolute; empty: the built-in defaults
+  std::uint64_t seed = 0;
+  std::uint64_t demo_seed = 1;
+  std::uint64_t calibration_seed = 0;
+  int calibration_poses = 20;
+};
+
+std::uint64_t WholeNumber(const YAML::Node& v, const std::string& file, const std::string& key) {
+  double x = 0.0;
+  try {
+    x = v.as<double>();
+  } catch (const YAML::Exception&) {
+    throw std::invalid_argument(file + ": field '" + key + "' must be a whole number >= 0");
+  }
+  if (!(x >= 0) || x != std::floor(x) || x > 9007199254740992.0) {
+    throw std::invalid_argument(file + ": field '" + key + "' must be a whole number >= 0");
+  }
+  return static_cast<std::uint64_t>(x);
+}
+
+Experiment LoadExperimentYaml(const fs::path& path) {
+  const YAML::Node root = calibration::LoadYamlDocument(path);
+  const std::string file = path.string();
+  if (!root.IsMap()) throw std::invalid_argument(file + ": not a YAML mapping");
+  const fs::path here = fs::absolute(path).parent_path();
+  auto resolve = [&](const YAML::Node& v, const std::string& key) {
+    std::string s;
+    try {
+      s = v.as<std::string>();
+    } catch (const YAML::Exception&) {
+      throw std::invalid_argument(file + ": field '" + key + "' must be a file name");
+    }
+    fs::path p(s);
+    if (p.is_relative()) p = here / p;
+    p = p.lexically_normal();
+    if (!fs::is_regular_file(p)) {
+      throw std::invalid_argument(file + ": field '" + key + "': " + p.string() + " is not a file");
+    }
+    return p;
+  };
+  Experiment e;
+  bool has_tasks = false;
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    if (key == "robot") {
+      std::string robot;
+      try {
+        robot = v.as<std::string>();
+      } catch (const YAML::Exception&) {
+        throw std::invalid_argument(file + ": field 'robot' must be a name");
+      }
+      if (robot != "simulated") {
+        throw std::invalid_argument(
+            file + ": field 'robot': '" + robot +
+            "' is not available: only 'simulated' (the twin's Stretch in the simulated kitchen) is "
+            "built so far; the link to a real Stretch is not");
+      }
+    } else if (key == "tasks") {
+      if (!v.IsSequence() || v.size() == 0) {
+        throw std::invalid_argument(file + ": field 'tasks' must be a non-empty list of task files");
+      }
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        e.tasks.push_back(resolve(v[i], "tasks[" + std::to_string(i) + "]"));
+      }
+      has_tasks = true;
+    } else if (key == "whirl") {
+      e.whirl_config = resolve(v, key);
+    } else if (key == "seed") {
+      e.seed = WholeNumber(v, file, key);
+    } else if (key == "demo_seed") {
+      e.demo_seed = WholeNumber(v, file, key);
+    } else if (key == "calibration_seed") {
+      e.calibration_seed = WholeNumber(v, file, key);
+    } else if (key == "calibration_poses") {
+      const std::uint64_t n = WholeNumber(v, file, key);
+      if (n < 4 || n > 1000) throw std::invalid_argument(file + ": field 'calibration_poses' must be in 4 .. 1000");
+      e.calibration_poses = static_cast<int>(n);
+    } else {
+      throw std::invalid_argument(file + ": unknown field '" + key + "'");
+    }
+  }
+  if (!has_tasks) throw std::invalid_argument(file + ": field 'tasks' is missing");
+  return e;
+}
+
+void SaveExperimentYaml(const Experiment& e, const fs::path& path) {
+  YAML::Emitter out;
+  out << YAML::Comment("whirl train: this experiment as it was started (paths resolved); --resume reads it");
+  out << YAML::BeginMap;
+  out << YAML::Key << "robot" << YAML::Value << "simulated";
+  out << YAML::Key << "tasks" << YAML::Value << YAML::BeginSeq;
+  for (const fs::path& t : e.tasks) out << t.string();
+  out << YAML::EndSeq;
+  if (!e.whirl_config.empty()) out << YAML::Key << "whirl" << YAML::Value << e.whirl_config.string();
+  out << YAML::Key << "seed" << YAML::Value << e.seed;
+  out << YAML::Key << "demo_seed" << YAML::Value << e.demo_seed;
+  out << YAML::Key << "calibration_seed" << YAML::Value << e.calibration_seed;
+  out << YAML::Key << "calibration_poses" << YAML::Value << e.calibration_poses;
+  out << YAML::EndMap;
+  calibration::WriteTextFileAtomically(path, std::string(out.c_str()) + "\n");
+}
+
+struct TrainOptions {
+  std::string config;
+  std::string out;
+  std::string resume;
+};
+
+void RunTrain(const TrainOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  fs::path dir;
+  Experiment e;
+  if (!o.resume.empty()) {
+    if (!o.config.empty() || !o.out.empty()) {
+      throw std::invalid_argument("--resume DIR takes neither --config nor --out: DIR holds both");
+    }
+    dir = o.resume;
+    if (!fs::exists(dir / "exp.yaml")) {
+      throw std::invalid_argument(dir.string() + ": no exp.yaml: not a folder `whirl train` started");
+    }
+    e = LoadExperimentYaml(dir / "exp.yaml");
+  } else {
+    if (o.config.empty() || o.out.empty()) {
+      throw std::invalid_argument("whirl train needs --config exp.yaml and --out DIR, or --resume DIR");
+    }
+    dir = o.out;
+    if (fs::exists(dir / "experiment" / "record.jsonl") || fs::exists(dir / "exp.yaml")) {
+      throw std::invalid_argument(dir.string() + ": holds an experiment already; continue it with --resume " +
+                                  dir.string() + ", or choose another --out");
+    }
+    e = LoadExperimentYaml(o.config);
+  }
+  // The parameters before any work, so that a bad file stops it at once.
+  learner::WhirlConfig config =
+      e.whirl_config.empty() ? learner::WhirlConfig{} : learner::LoadWhirlConfigYaml(e.whirl_config);
+  config.seed = e.seed;
+  for (const fs::path& t : e.tasks) twin::LoadTaskYaml(t);
+  if (o.resume.empty()) {
+    fs::create_directories(dir);
+    SaveExperimentYaml(e, dir / "exp.yaml");
+  }
+
+  std::printf("%s %s: %zu tasks; %d iterations of %d samples (%d per test task)\n",
+              o.resume.empty() ? "whirl train" : "whirl train --resume", dir.string().c_str(),
+              e.tasks.size(), config.iterations, config.samples, config.test_samples);
+  std::fflush(stdout);
+  SimSetupOptions so;
+  so.calibration_poses = e.calibration_poses;
+  so.calibration_seed = e.calibration_seed;
+  so.demo_seed = e.demo_seed;
+  const SimSetup setup(e.tasks, dir / "calibration", so, [](const std::string& line) {
+    std::printf("  %s\n", line.c_str());
+    std::fflush(stdout);
+  });
+  Progress progress("samples", SamplesPerRun(config, setup));
+  const std::vector<learner::SampleRecord> records =
+      RunExperiment(config, setup, dir / "experiment", [&](int done, int) { progress.Update(done); });
+
+  const RecordCounts counts = CountRecord(records, config.iterations);
+  TypeCounts by_type;
+  AddByType(counts, setup, config.iterations, &by_type);
+  Json results;
+  results["about"]["command"] = o.resume.empty() ? "whirl train --config " + o.config + " --out " + o.out
+                                                 : "whirl train --resume " + o.resume;
+  results["about"]["seeds"] = {e.seed};
+  results["about"]["note"] =
+      "keys other than 'about' are methods: method -> task type -> split -> success rate per "
+      "iteration (iteration 0: Gaussian samples around the prior)";
+  results["about"]["prior"] = setup.PriorSummary();
+  for (const auto& [task, per] : counts) {
+    for (const Counts& c : per) results["about"]["instances"][task].push_back(Rate(c));
+  }
+  results["WHIRL"] = RatesJson(by_type);
+  calibration::WriteTextFileAtomically(dir / "results.json", results.dump(2) + "\n");
+  DrawLearningCurves(results, {"WHIRL"}, "whirl train: success per iteration", config.iterations,
+                     dir / "learning_curve.png");
+  std::printf("\n%-16s", "task");
+  for (int it = 0; it < config.iterations; ++it) std::printf("  iteration %d", it);
+  std::printf("\n");
+  for (const auto& t : setup.tasks()) {
+    std::printf("%-16s", (t->name + (t->split == twin::TaskSplit::kTest ? " (test)" : "")).c_str());
+    for (const Counts& c : counts.at(t->name)) {
+      std::printf("  %5d/%-5d", c.success, c.executed);
+    }
+    std::printf("\n");
+  }
+  std::printf("wrote results.json, learning_curve.png and the experiment to %s (%.0f s)\n", dir.string().c_str(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App& app, int* exit_code) {
+  CLI::App* cmd = app.add_subcommand("train", "WHIRL on your own tasks (exp.yaml); --resume continues a stopped run");
+  auto o = std::make_shared<TrainOptions>();
+  cmd->add_option("--config", o->config, "The experiment (YAML; assets/config/experiment.yaml is an example)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->out, "Folder for the experiment");
+  cmd->add_option("--resume", o->resume, "Continue the experiment in this folder")->check(CLI::ExistingDirectory);
+  cmd->callback([=] {
+    RunTrain(*o);
+    *exit_code = 0;
+  });
+}
+
+}  // namespace whirl::apps

@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# End-to-end tests of `whirl train` and `whirl study` on a drawer and its test instance, with a few
+# samples (a check of the commands, not a measurement): train's files; a run killed (kill -9) at
+# two moments and resumed with --resume ends with the record of an uninterrupted run; bad
+# experiment files are refused naming the file and field; the study writes
+# method -> task type -> split -> rates for the four methods, and the methods that share WHIRL's
+# iteration 0 (no exploration, BC) hold exactly WHIRL's iteration-0 record.
+# Usage: train_study_cli_test.sh PATH/TO/whirl
+whirl="$1"
+. "$(dirname "$0")/common.sh"
+tasks="$(cd "$(dirname "$0")/../../assets/tasks" && pwd)"
+
+cat > "$work/whirl.yaml" <<YAML
+iterations: 2
+samples: 4
+elites: 2
+test_samples: 2
+cvae: {epochs: 30}
+YAML
+cat > "$work/exp.yaml" <<YAML
+robot: simulated
+tasks: [$tasks/drawer_a.yaml, $tasks/drawer_d.yaml]
+whirl: whirl.yaml
+seed: 3
+demo_seed: 1
+calibration_poses: 8
+YAML
+
+# An uninterrupted run.
+expect_code 0 "train" -- "$whirl" train --config "$work/exp.yaml" --out "$work/a"
+for f in exp.yaml results.json learning_curve.png experiment/record.jsonl experiment/checkpoints/iter_001/pi.bin; do
+  [ -f "$work/a/$f" ] || fail "train did not write $f"
+done
+expect_text "$work/out" "drawer_d (test)" "the test instance is reported"
+lines=$(wc -l < "$work/a/experiment/record.jsonl")
+[ "$lines" -ge 12 ] || fail "record.jsonl has $lines lines, want >= 12 (2 iterations x (4 + 2))"
+# Resuming a finished run adds nothing.
+expect_code 0 "train --resume (finished)" -- "$whirl" train --resume "$work/a"
+cmp -s "$work/a/experiment/record.jsonl" <(head -n "$lines" "$work/a/experiment/record.jsonl") \
+  && [ "$(wc -l < "$work/a/experiment/record.jsonl")" -eq "$lines" ] || fail "resuming a finished run changed its record"
+# Refused: starting over an experiment.
+expect_code 2 "train into an experiment" -- "$whirl" train --config "$work/exp.yaml" --out "$work/a"
+expect_text "$work/err" "holds an experiment already" "refusal"
+
+# Killed at two moments (after the first and the fifth sample), then resumed.
+for k in 1 5; do
+  d="$work/k$k"
+  "$whirl" train --config "$work/exp.yaml" --out "$d" >"$work/kout" 2>&1 &
+  pid=$!
+  while kill -0 "$pid" 2>/dev/null; do
+    n=$( [ -f "$d/experiment/record.jsonl" ] && wc -l < "$d/experiment/record.jsonl" || echo 0)
+    [ "$n" -ge "$k" ] && break
+    sleep 0.2
+  done
+  kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  killed_at=$(wc -l < "$d/experiment/record.jsonl")
+  [ "$killed_at" -lt "$lines" ] || fail "kill $k: the run had finished before the kill"
+  expect_code 0 "train --resume after kill -9 ($killed_at lines)" -- "$whirl" train --resume "$d"
+  cmp -s "$work/a/experiment/record.jsonl" "$d/experiment/record.jsonl" || fail "kill $k: resumed record differs from the uninterrupted one"
+  cmp -s "$work/a/experiment/checkpoints/iter_001/pi.bin" "$d/experiment/checkpoints/iter_001/pi.bin" || fail "kill $k: pi.bin differs"
+done
+
+# Bad experiment files.
+printf 'robot: stretch\ntasks: [%s/drawer_a.yaml]\n' "$tasks" > "$work/real.yaml"
+expect_code 2 "train on a real robot" -- "$whirl" train --config "$work/real.yaml" --out "$work/r"
+expect_text "$work/err" "real.yaml: field 'robot': 'stretch' is not available" "robot refused"
+printf 'tasks: [nowhere.yaml]\n' > "$work/missing.yaml"
+expect_code 2 "train with a missing task file" -- "$whirl" train --config "$work/missing.yaml" --out "$work/m"
+expect_text "$work/err" "missing.yaml: field 'tasks[0]'" "missing task named"
+printf 'tasks: [%s/drawer_a.yaml]\nsamples: 3\n' "$tasks" > "$work/unknown.yaml"
+expect_code 2 "train with an unknown field" -- "$whirl" train --config "$work/unknown.yaml" --out "$work/u"
+expect_text "$work/err" "unknown.yaml: unknown field 'samples'" "unknown field named"
+[ ! -e "$work/r" ] && [ ! -e "$work/m" ] && [ ! -e "$work/u" ] || fail "a refused run created its folder"
+
+# The study, quick, one seed.
+expect_code 0 "study --quick" -- "$whirl" study --quick --seeds 1 --tasks drawer_a,drawer_d --out "$work/s"
+for f in results.json summary.md learning_curves.png seed_0/whirl/drawer/record.jsonl seed_0/bc/drawer/record.jsonl; do
+  [ -f "$work/s/$f" ] || fail "study did not write $f"
+done
+python3 - "$work/s" <<'PY' || fail "study results are not as documented"
+import json, sys
+d = sys.argv[1]
+r = json.load(open(d + "/results.json"))
+assert set(r) == {"about", "WHIRL", "no exploration", "no agent-agnostic", "BC"}, list(r)
+for m in ("WHIRL", "no exploration", "no agent-agnostic", "BC"):
+    for split in ("train", "test"):
+        rates = r[m]["drawer"][split]
+        assert len(rates) == 2, (m, split, rates)
+        assert all(x is None or 0 <= x <= 1 for x in rates), rates
+def it0(path):
+    return [l for l in open(path) if json.loads(l)["iteration"] == 0]
+w = it0(d + "/seed_0/whirl/drawer/record.jsonl")
+assert w, "no iteration 0"
+for m in ("no_exploration", "bc"):
+    assert it0(d + "/seed_0/" + m + "/drawer/record.jsonl") == w, m
+bc = [json.loads(l) for l in open(d + "/seed_0/bc/drawer/record.jsonl")]
+assert all(x["policy"] == "bc" for x in bc if x["iteration"] == 1), "BC's iteration 1 is not drawn from its fit"
+PY
+expect_text "$work/out" "BC" "the table lists BC"
+
+finish train_study_cli_test
