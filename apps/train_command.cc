@@ -35,37 +35,14 @@ struct Experiment {
   int calibration_poses = 20;
 };
 
-std::uint64_t WholeNumber(const YAML::Node& v, const std::string& file, const std::string& key) {
-  double x = 0.0;
-  try {
-    x = v.as<double>();
-  } catch (const YAML::Exception&) {
-    throw std::invalid_argument(file + ": field '" + key + "' must be a whole number >= 0");
-  }
-  if (!(x >= 0) || x != std::floor(x) || x > 9007199254740992.0) {
-    throw std::invalid_argument(file + ": field '" + key + "' must be a whole number >= 0");
-  }
-  return static_cast<std::uint64_t>(x);
-}
-
 Experiment LoadExperimentYaml(const fs::path& path) {
   const YAML::Node root = calibration::LoadYamlDocument(path);
   const std::string file = path.string();
   if (!root.IsMap()) throw std::invalid_argument(file + ": not a YAML mapping");
-  const fs::path here = fs::absolute(path).parent_path();
+  const calibration::YamlFields r(file);
   auto resolve = [&](const YAML::Node& v, const std::string& key) {
-    std::string s;
-    try {
-      s = v.as<std::string>();
-    } catch (const YAML::Exception&) {
-      throw std::invalid_argument(file + ": field '" + key + "' must be a file name");
-    }
-    fs::path p(s);
-    if (p.is_relative()) p = here / p;
-    p = p.lexically_normal();
-    if (!fs::is_regular_file(p)) {
-      throw std::invalid_argument(file + ": field '" + key + "': " + p.string() + " is not a file");
-    }
+    const fs::path p = r.ResolvePath(v, key);
+    if (!fs::is_regular_file(p)) r.Fail(key, "names " + p.string() + ", which is not a file");
     return p;
   };
   Experiment e;
@@ -74,12 +51,7 @@ Experiment LoadExperimentYaml(const fs::path& path) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
     if (key == "robot") {
-      std::string robot;
-      try {
-        robot = v.as<std::string>();
-      } catch (const YAML::Exception&) {
-        throw std::invalid_argument(file + ": field 'robot' must be a name");
-      }
+      const std::string robot = r.String(v, key);
       if (robot != "simulated") {
         throw std::invalid_argument(
             file + ": field 'robot': '" + robot +
@@ -97,17 +69,17 @@ Experiment LoadExperimentYaml(const fs::path& path) {
     } else if (key == "whirl") {
       e.whirl_config = resolve(v, key);
     } else if (key == "seed") {
-      e.seed = WholeNumber(v, file, key);
+      e.seed = r.WholeNumber(v, key);
     } else if (key == "demo_seed") {
-      e.demo_seed = WholeNumber(v, file, key);
+      e.demo_seed = r.WholeNumber(v, key);
     } else if (key == "calibration_seed") {
-      e.calibration_seed = WholeNumber(v, file, key);
+      e.calibration_seed = r.WholeNumber(v, key);
     } else if (key == "calibration_poses") {
-      const std::uint64_t n = WholeNumber(v, file, key);
-      if (n < 4 || n > 1000) throw std::invalid_argument(file + ": field 'calibration_poses' must be in 4 .. 1000");
-      e.calibration_poses = static_cast<int>(n);
+      const int n = r.Integer(v, key);
+      if (n < 4 || n > 1000) r.Fail(key, "must be in 4 .. 1000");
+      e.calibration_poses = n;
     } else {
-      throw std::invalid_argument(file + ": unknown field '" + key + "'");
+      r.Unknown(key);
     }
   }
   if (!has_tasks) throw std::invalid_argument(file + ": field 'tasks' is missing");

@@ -1,5 +1,6 @@
 #include "whirl/calibration/camera_to_base.h"
 #include "whirl/calibration/file_io.h"
+#include "whirl/calibration/yaml_file.h"
 
 #include <algorithm>
 #include <iomanip>
@@ -279,20 +280,10 @@ SolverOptions LoadSolverOptionsYaml(const std::filesystem::path& path) {
   const YAML::Node root = internal::LoadYamlFile(path);
   const std::string file = path.string();
   SolverOptions o;
-  auto number = [&](const YAML::Node& node, const std::string& key) {
-    try {
-      return node.as<double>();
-    } catch (const YAML::Exception&) {
-      throw std::invalid_argument(file + ": field '" + key + "' is not a number");
-    }
-  };
-  auto boolean = [&](const YAML::Node& node, const std::string& key) {
-    try {
-      return node.as<bool>();
-    } catch (const YAML::Exception&) {
-      throw std::invalid_argument(file + ": field '" + key + "' is not true or false");
-    }
-  };
+  const YamlFields r(file);
+  auto number = [&](const YAML::Node& node, const std::string& key) { return r.Number(node, key); };
+  auto integer = [&](const YAML::Node& node, const std::string& key) { return r.Integer(node, key); };
+  auto boolean = [&](const YAML::Node& node, const std::string& key) { return r.Bool(node, key); };
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
@@ -306,25 +297,25 @@ SolverOptions LoadSolverOptionsYaml(const std::filesystem::path& path) {
     else if (key == "use_floor") o.use_floor = boolean(v, key);
     else if (key == "max_stddev_m") o.max_stddev_m = number(v, key);
     else if (key == "max_stddev_rad") o.max_stddev_rad = number(v, key);
-    else if (key == "min_frames") o.min_frames = static_cast<int>(number(v, key));
+    else if (key == "min_frames") o.min_frames = integer(v, key);
     else if (key == "floor") {
-      if (!v.IsMap()) throw std::invalid_argument(file + ": field 'floor' must be a mapping");
+      r.RequireMap(v, key);
       for (const auto& f : v) {
         const std::string fk = f.first.as<std::string>();
         const std::string full = "floor." + fk;
-        if (fk == "stride_px") o.floor.stride_px = static_cast<int>(number(f.second, full));
+        if (fk == "stride_px") o.floor.stride_px = integer(f.second, full);
         else if (fk == "max_tilt_rad") o.floor.max_tilt_rad = number(f.second, full);
-        else if (fk == "min_inliers") o.floor.min_inliers = static_cast<int>(number(f.second, full));
-        else if (fk == "max_points") o.floor.max_points = static_cast<int>(number(f.second, full));
+        else if (fk == "min_inliers") o.floor.min_inliers = integer(f.second, full);
+        else if (fk == "max_points") o.floor.max_points = integer(f.second, full);
         else if (fk == "max_range_m") o.floor.max_range_m = number(f.second, full);
         else if (fk == "systematic_height_m") o.floor.systematic_height_m = number(f.second, full);
         else if (fk == "systematic_tilt_rad") o.floor.systematic_tilt_rad = number(f.second, full);
         else if (fk == "depth_subpixel_px") o.floor.noise.subpixel_px = number(f.second, full);
         else if (fk == "depth_baseline_m") o.floor.noise.baseline_m = number(f.second, full);
-        else throw std::invalid_argument(file + ": unknown field '" + full + "'");
+        else r.Unknown(full);
       }
     } else {
-      throw std::invalid_argument(file + ": unknown field '" + key + "'");
+      r.Unknown(key);
     }
   }
   std::string why;

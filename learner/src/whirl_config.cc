@@ -8,48 +8,13 @@
 #include "whirl/learner/whirl.h"
 
 namespace whirl::learner {
-namespace {
-
-struct Reader {
-  std::string file;
-  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
-    throw std::invalid_argument(file + ": field '" + key + "' " + what);
-  }
-  double Number(const YAML::Node& v, const std::string& key) const {
-    double x = 0.0;
-    try {
-      x = v.as<double>();
-    } catch (const YAML::Exception&) {
-      Fail(key, "must be a number");
-    }
-    if (!std::isfinite(x)) Fail(key, "is not finite");
-    return x;
-  }
-  int Integer(const YAML::Node& v, const std::string& key) const {
-    const double x = Number(v, key);
-    if (x != std::floor(x) || std::abs(x) > 1e9) Fail(key, "must be an integer");
-    return static_cast<int>(x);
-  }
-  bool Bool(const YAML::Node& v, const std::string& key) const {
-    try {
-      return v.as<bool>();
-    } catch (const YAML::Exception&) {
-      Fail(key, "must be true or false");
-    }
-  }
-  void RequireMap(const YAML::Node& v, const std::string& key) const {
-    if (!v.IsMap()) Fail(key, "must be a mapping");
-  }
-};
-
-}  // namespace
 
 WhirlConfig LoadWhirlConfigYaml(const std::filesystem::path& path) {
   const YAML::Node root = calibration::LoadYamlDocument(path);
-  const Reader r{path.string()};
+  const calibration::YamlFields r(path.string());
   WhirlConfig c;
   if (root.IsNull()) return c;
-  if (!root.IsMap()) throw std::invalid_argument(r.file + ": not a YAML mapping");
+  if (!root.IsMap()) throw std::invalid_argument(r.file() + ": not a YAML mapping");
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
@@ -65,9 +30,7 @@ WhirlConfig LoadWhirlConfigYaml(const std::filesystem::path& path) {
     else if (key == "robot_mask_dilate_px") c.robot_mask_dilate_px = r.Integer(v, key);
     else if (key == "video_frames") c.video_frames = r.Integer(v, key);
     else if (key == "seed") {
-      const double x = r.Number(v, key);
-      if (x < 0 || x != std::floor(x) || x > 9007199254740992.0) r.Fail(key, "must be a whole number >= 0");
-      c.seed = static_cast<std::uint64_t>(x);
+      c.seed = r.WholeNumber(v, key);
     } else if (key == "psi_scale") {
       if (!v.IsSequence() || v.size() != 13) r.Fail(key, "must be a list of 13 numbers");
       for (int i = 0; i < 13; ++i) c.psi_scale[i] = r.Number(v[i], key + "[" + std::to_string(i) + "]");
@@ -82,7 +45,7 @@ WhirlConfig LoadWhirlConfigYaml(const std::filesystem::path& path) {
         else if (k == "epochs") c.cvae.epochs = r.Integer(e.second, full);
         else if (k == "batch") c.cvae.batch = r.Integer(e.second, full);
         else if (k == "learning_rate") c.cvae.learning_rate = r.Number(e.second, full);
-        else throw std::invalid_argument(r.file + ": unknown field '" + full + "'");
+        else r.Unknown(full);
       }
     } else if (key == "augment") {
       r.RequireMap(v, key);
@@ -93,14 +56,14 @@ WhirlConfig LoadWhirlConfigYaml(const std::filesystem::path& path) {
         else if (k == "crop_fraction") c.augment.crop_fraction = r.Number(e.second, full);
         else if (k == "blur_sigma_px") c.augment.blur_sigma_px = r.Number(e.second, full);
         else if (k == "flips") c.augment.flips = r.Bool(e.second, full);
-        else throw std::invalid_argument(r.file + ": unknown field '" + full + "'");
+        else r.Unknown(full);
       }
     } else {
-      throw std::invalid_argument(r.file + ": unknown field '" + key + "'");
+      r.Unknown(key);
     }
   }
   std::string why;
-  if (!c.IsValid(&why)) throw std::invalid_argument(r.file + ": " + why);
+  if (!c.IsValid(&why)) throw std::invalid_argument(r.file() + ": " + why);
   return c;
 }
 

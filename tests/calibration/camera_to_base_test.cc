@@ -238,7 +238,7 @@ TEST(SolverOptionsTest, BadConfigNamesTheField) {
     return std::string();
   };
   EXPECT_NE(error_of("huber: 2\n").find("unknown field 'huber'"), std::string::npos);
-  EXPECT_NE(error_of("floor:\n  max_range_m: far\n").find("'floor.max_range_m' is not a number"),
+  EXPECT_NE(error_of("floor:\n  max_range_m: far\n").find("'floor.max_range_m' is 'far', not a number"),
             std::string::npos);
   EXPECT_NE(error_of("min_frames: 1\n").find("min_frames"), std::string::npos);
   std::filesystem::remove(path);

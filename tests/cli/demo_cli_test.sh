@@ -45,7 +45,7 @@ after=$(wc -l < "$work/demo/experiment/record.jsonl")
 # A bad config stops the demo before any work, naming the file and the field.
 printf 'samples: many\n' > "$work/bad.yaml"
 expect_code 2 "demo with a bad config" -- "$whirl" demo --quick --config "$work/bad.yaml" --out "$work/bad"
-expect_text "$work/err" "bad.yaml: field 'samples' must be a number" "the error names the file and field"
+expect_text "$work/err" "bad.yaml: field 'samples' is 'many', not a number" "the error names the file and field"
 [ ! -e "$work/bad" ] || fail "the refused demo created its folder"
 
 finish demo_cli_test

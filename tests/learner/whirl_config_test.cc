@@ -81,7 +81,8 @@ TEST_F(WhirlConfigFileTest, ErrorsNameTheFileAndTheField) {
     std::string text, field;
   } cases[] = {
       {"iteration: 3\n", "unknown field 'iteration'"},
-      {"samples: many\n", "field 'samples' must be a number"},
+      {"samples: many\n", "field 'samples' is 'many', not a number"},
+      {"samples: [1, 2]\n", "field 'samples' must be a number"},
       {"samples: 2.5\n", "field 'samples' must be an integer"},
       {"elites: 40\n", "elites must be in 1 .. samples"},
       {"explore_probability: 1.5\n", "explore_probability must be in [0, 1]"},

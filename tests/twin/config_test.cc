@@ -39,7 +39,7 @@ TEST(DryRunConfigTest, ErrorsNameTheKey) {
   };
   EXPECT_NE(error_of("screen:\n  clearence_m: 0.01\n").find("unknown field 'screen.clearence_m'"), std::string::npos);
   EXPECT_NE(error_of("screen:\n  workspace_min: [0, 0]\n").find("'screen.workspace_min' must be a list of 3"), std::string::npos);
-  EXPECT_NE(error_of("trajectory:\n  speeds:\n    joint_lift: fast\n").find("'trajectory.speeds.joint_lift' is not a number"), std::string::npos);
+  EXPECT_NE(error_of("trajectory:\n  speeds:\n    joint_lift: fast\n").find("'trajectory.speeds.joint_lift' is 'fast', not a number"), std::string::npos);
   EXPECT_NE(error_of("screen:\n  clearance_m: -1\n").find("clearances must be >= 0"), std::string::npos);
   EXPECT_EQ(error_of("screen:\n  clearance_m: 0.03\n"), "");
   std::filesystem::remove(path);

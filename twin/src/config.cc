@@ -9,38 +9,21 @@
 namespace whirl::twin {
 namespace {
 
-struct Reader {
-  std::string file;
-  double Number(const YAML::Node& v, const std::string& key) const {
-    double x = 0;
-    try {
-      x = v.as<double>();
-    } catch (const YAML::Exception&) {
-      throw std::invalid_argument(file + ": field '" + key + "' is not a number");
-    }
-    if (!std::isfinite(x)) throw std::invalid_argument(file + ": field '" + key + "' is not finite");
-    return x;
-  }
+// design.md's dry-run config: the shared field reader, plus its vectors and speed maps.
+struct Reader : calibration::YamlFields {
+  using YamlFields::YamlFields;
   Eigen::Vector3d Vector(const YAML::Node& v, const std::string& key) const {
-    if (!v.IsSequence() || v.size() != 3) {
-      throw std::invalid_argument(file + ": field '" + key + "' must be a list of 3 numbers");
-    }
-    return {Number(v[0], key), Number(v[1], key), Number(v[2], key)};
+    const std::vector<double> x = Numbers(v, key, 3);
+    return {x[0], x[1], x[2]};
   }
   std::map<std::string, double> Speeds(const YAML::Node& v, const std::string& key) const {
-    if (!v.IsMap()) throw std::invalid_argument(file + ": field '" + key + "' must map joint names to speeds");
+    if (!v.IsMap()) Fail(key, "must map joint names to speeds");
     std::map<std::string, double> out;
     for (const auto& kv : v) {
-      const std::string name = kv.first.as<std::string>();
+      const std::string name = Key(kv.first, key);
       out[name] = Number(kv.second, key + "." + name);
     }
     return out;
-  }
-  [[noreturn]] void Unknown(const std::string& key) const {
-    throw std::invalid_argument(file + ": unknown field '" + key + "'");
-  }
-  void RequireMap(const YAML::Node& v, const std::string& key) const {
-    if (!v.IsMap()) throw std::invalid_argument(file + ": field '" + key + "' must be a mapping");
   }
 };
 
@@ -49,7 +32,7 @@ struct Reader {
 DryRunConfig LoadDryRunConfigYaml(const std::filesystem::path& path) {
   const std::string file = path.string();
   const YAML::Node root = calibration::LoadYamlDocument(path);
-  const Reader r{file};
+  const Reader r(file);
   DryRunConfig c;
   if (root.IsNull()) return c;
   r.RequireMap(root, "(top level)");
@@ -65,7 +48,7 @@ DryRunConfig LoadDryRunConfigYaml(const std::filesystem::path& path) {
         if (k == "resolution_m") c.scene.resolution_m = r.Number(v, key);
         else if (k == "floor_height_m") c.scene.floor_height_m = r.Number(v, key);
         else if (k == "self_filter_padding_m") c.scene.self_filter_padding_m = r.Number(v, key);
-        else if (k == "min_points_per_voxel") c.scene.min_points_per_voxel = static_cast<int>(r.Number(v, key));
+        else if (k == "min_points_per_voxel") c.scene.min_points_per_voxel = r.Integer(v, key);
         else r.Unknown(key);
       } else if (name == "trajectory") {
         if (k == "approach_m") c.trajectory.approach_m = r.Number(v, key);

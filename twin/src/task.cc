@@ -59,51 +59,17 @@ const char* TypeName(JointType type) {
 }
 
 // Reads fields of one task file; every message starts with the file and names the field.
-struct Reader {
-  std::string file;
-
-  [[noreturn]] void Fail(const std::string& field, const std::string& what) const {
-    throw std::invalid_argument(file + ": field '" + field + "' " + what);
-  }
+struct Reader : calibration::YamlFields {
+  using YamlFields::YamlFields;
   YAML::Node Require(const YAML::Node& map, const std::string& key,
                      const std::string& field) const {
     const YAML::Node v = map[key];
-    if (!v) throw std::invalid_argument(file + ": missing field '" + field + "'");
+    if (!v) throw std::invalid_argument(file() + ": missing field '" + field + "'");
     return v;
   }
-  std::string String(const YAML::Node& v, const std::string& field) const {
-    if (!v.IsScalar() || v.Scalar().empty()) Fail(field, "must be a non-empty string");
-    return v.Scalar();
-  }
-  double Number(const YAML::Node& v, const std::string& field) const {
-    if (!v.IsScalar()) Fail(field, "must be a number");
-    double x = 0;
-    try {
-      x = v.as<double>();
-    } catch (const YAML::Exception&) {
-      Fail(field, "is '" + v.Scalar() + "', not a number");
-    }
-    if (!std::isfinite(x)) Fail(field, "is not finite");
-    return x;
-  }
   Eigen::VectorXd Numbers(const YAML::Node& v, const std::string& field, int n) const {
-    if (!v.IsSequence() || static_cast<int>(v.size()) != n) {
-      Fail(field, "must be a list of " + std::to_string(n) + " numbers");
-    }
-    Eigen::VectorXd out(n);
-    for (int i = 0; i < n; ++i) out[i] = Number(v[i], field + "[" + std::to_string(i) + "]");
-    return out;
-  }
-  std::string Key(const YAML::Node& key, const std::string& field) const {
-    if (!key.IsScalar()) {
-      throw std::invalid_argument(file + ": " +
-                                  (field.empty() ? "a" : "field '" + field + "' has a") +
-                                  " key that is not a name");
-    }
-    return key.Scalar();
-  }
-  void RequireMap(const YAML::Node& v, const std::string& field) const {
-    if (!v.IsMap()) Fail(field, "must be a mapping");
+    const std::vector<double> x = YamlFields::Numbers(v, field, n);
+    return Eigen::Map<const Eigen::VectorXd>(x.data(), n);
   }
   void OnlyKeys(const YAML::Node& map, const std::string& field,
                 const std::set<std::string>& keys) const {
@@ -112,9 +78,7 @@ struct Reader {
       if (!keys.count(k)) {
         std::string names;
         for (const std::string& name : keys) names += (names.empty() ? "" : ", ") + name;
-        throw std::invalid_argument(file + ": unknown field '" +
-                                    (field.empty() ? k : field + "." + k) +
-                                    "' (expected: " + names + ")");
+        Unknown(field.empty() ? k : field + "." + k, names);
       }
     }
   }
@@ -126,15 +90,7 @@ struct Reader {
         Numbers(Require(v, "translation", field + ".translation"), field + ".translation", 3);
     const Eigen::Vector4d q = Numbers(Require(v, "quaternion_xyzw", field + ".quaternion_xyzw"),
                                       field + ".quaternion_xyzw", 4);
-    return calibration::MakePose(t, q, file + ": field '" + field + "'");
-  }
-  fs::path ResolvePath(const YAML::Node& v, const std::string& field) const {
-    fs::path p = String(v, field);
-    if (p.is_relative()) p = fs::path(file).parent_path() / p;
-    p = p.lexically_normal();
-    std::error_code ec;
-    if (!fs::exists(p, ec)) Fail(field, "names '" + v.Scalar() + "': " + p.string() + " not found");
-    return p;
+    return calibration::MakePose(t, q, file() + ": field '" + field + "'");
   }
 };
 
@@ -238,7 +194,7 @@ Task Load(const fs::path& path, const RobotModel* given_robot,
   if (fs::is_directory(path, ec))
     throw std::invalid_argument(file + ": is a folder, not a task file");
   const YAML::Node root = calibration::LoadYamlDocument(path);
-  const Reader r{file};
+  const Reader r(file);
   if (!root.IsMap())
     throw std::invalid_argument(file + ": not a task file (a YAML mapping of fields)");
   r.OnlyKeys(root, "", kFields);
@@ -315,8 +271,8 @@ Task Load(const fs::path& path, const RobotModel* given_robot,
     task.goal = TaskGoal::kClose;
   else
     r.Fail("goal", "is '" + goal + "', an unknown goal (open or close)");
-  const std::string limits =
-      "[" + FormatNumber(joint.lower) + ", " + FormatNumber(joint.upper) + "] " + Unit(joint);
+  std::string limits = "[";  // appended, not "[" + ...: GCC 12's -Wrestrict false positive
+  limits += FormatNumber(joint.lower) + ", " + FormatNumber(joint.upper) + "] " + Unit(joint);
   task.object_start = task.goal == TaskGoal::kOpen ? joint.lower : joint.upper;
   if (root["object_start"]) {
     task.object_start = r.Number(root["object_start"], "object_start");
