@@ -146,12 +146,9 @@ void RunSolve(const fs::path& dataset_dir, const fs::path& out, const SolverOpti
               const TagDetectorOptions& detector_options, bool pictures,
               const std::string& ground_truth) {
   const CalibrationDataset ds = LoadCalibrationDataset(dataset_dir);
-  TagDetector detector(WithFamily(detector_options, ds.tag.family));
-  std::vector<FrameReport> rejected;
   Progress progress("detecting tags", static_cast<int>(ds.samples.size()));
-  const std::vector<FrameObservation> observations = ExtractObservations(
-      ds, detector, &rejected, [&](int done, int) { progress.Update(done); });
-  const CalibrationResult r = SolveCameraToBase(ds.camera, ds.tag, observations, rejected, options);
+  const CalibrationResult r =
+      SolveDataset(ds, options, detector_options, [&](int done, int) { progress.Update(done); });
   SaveCalibrationYaml(r, out);
 
   std::printf("Calibration of %s (%zu samples)\n", dataset_dir.string().c_str(), ds.samples.size());

@@ -10,7 +10,6 @@
 
 #include "whirl/calibration/camera_to_base.h"
 #include "whirl/calibration/dataset.h"
-#include "whirl/calibration/tag_detector.h"
 #include "whirl/twin/sim_calibration.h"
 
 namespace whirl::apps {
@@ -24,14 +23,8 @@ calibration::Pose CalibrateSimTask(const twin::Task& task, const twin::RobotMode
   o.poses = poses;
   o.seed = seed;
   const twin::SimCalibrationTruth truth = twin::WriteSimCalibrationDataset(task, robot, o, dir);
-  const calibration::CalibrationDataset ds = calibration::LoadCalibrationDataset(dir);
-  calibration::TagDetectorOptions detector_options;
-  detector_options.family = ds.tag.family;
-  calibration::TagDetector detector(detector_options);
-  std::vector<calibration::FrameReport> rejected;
-  const auto observations = calibration::ExtractObservations(ds, detector, &rejected);
   const calibration::CalibrationResult r =
-      calibration::SolveCameraToBase(ds.camera, ds.tag, observations, rejected, {});
+      calibration::SolveDataset(calibration::LoadCalibrationDataset(dir));
   calibration::SaveCalibrationYaml(r, dir / "calibration.yaml");
   if (line != nullptr) {
     const calibration::Pose error = truth.X_BC.inverse() * r.X_BC;

@@ -891,4 +891,15 @@ StoredCalibration LoadCalibrationYaml(const std::filesystem::path& path) {
   return c;
 }
 
+CalibrationResult SolveDataset(const CalibrationDataset& dataset, const SolverOptions& options,
+                               TagDetectorOptions detector_options,
+                               const std::function<void(int, int)>& progress) {
+  detector_options.family = dataset.tag.family;
+  TagDetector detector(detector_options);
+  std::vector<FrameReport> rejected;
+  const std::vector<FrameObservation> observations =
+      ExtractObservations(dataset, detector, &rejected, progress);
+  return SolveCameraToBase(dataset.camera, dataset.tag, observations, rejected, options);
+}
+
 }  // namespace whirl::calibration

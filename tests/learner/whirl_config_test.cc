@@ -25,6 +25,8 @@ TEST(WhirlConfigYaml, TheShippedFileIsTheDefaults) {
   EXPECT_EQ(c.psi_scale, d.psi_scale);
   EXPECT_EQ(c.max_attempts, d.max_attempts);
   EXPECT_EQ(c.agent_agnostic, d.agent_agnostic);
+  EXPECT_EQ(c.behaviour_cloning, d.behaviour_cloning);
+  EXPECT_EQ(c.test_samples, d.test_samples);
   EXPECT_EQ(c.seed, d.seed);
   EXPECT_EQ(c.robot_mask_dilate_px, d.robot_mask_dilate_px);
   EXPECT_EQ(c.video_frames, d.video_frames);

@@ -137,6 +137,13 @@ std::vector<FrameObservation> ExtractObservations(
     const CalibrationDataset& dataset, TagDetector& detector, std::vector<FrameReport>* rejected,
     const std::function<void(int, int)>& progress = {});
 
+/// The whole solve of a loaded dataset, as `whirl calibrate solve` runs it: the tags detected
+/// with `detector_options` and the dataset's tag family (ExtractObservations), then
+/// SolveCameraToBase with the dataset's camera. Throws as those do.
+CalibrationResult SolveDataset(const CalibrationDataset& dataset, const SolverOptions& options = {},
+                               TagDetectorOptions detector_options = {},
+                               const std::function<void(int, int)>& progress = {});
+
 /// calibration.yaml (design.md): X_BC, X_MT, the intrinsics, stddev, rms_reprojection_px,
 /// frames_used, frames_rejected.
 void SaveCalibrationYaml(const CalibrationResult& result, const std::filesystem::path& path);

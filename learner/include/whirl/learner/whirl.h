@@ -49,12 +49,14 @@ struct WhirlConfig {
   int elites = 10;
   /// p: the probability that a sample of iteration >= 1 comes from π_exp (0: no exploration).
   double explore_probability = 0.3;
-  /// Iteration 0: ΔΨ ~ N(0, σ² I) in scaled units. 0.3: 1.5 cm, 0.09 rad, 0.15 of the gripper
-  /// command — the prior's own waypoint error (about 2 cm, docs/simulated-kitchen.md) against
-  /// a grasp that tolerates 1.7 cm, so that iteration 0 succeeds about as the prior does (the
-  /// paper: "the initial success rate is the success rate of the prior"). At 1.0 (5 cm) almost
-  /// no sample of iteration 0 grasps the handle.
-  double sigma = 0.3;
+  /// Iteration 0: ΔΨ ~ N(0, σ² I) in scaled units. 0.1: 5 mm per waypoint coordinate, 0.03 rad,
+  /// 0.05 of the gripper command. The paper: "the initial success rate is the success rate of the
+  /// prior"; a grasp tolerates ~1.7 cm across the bar and the fingertips clear the front by
+  /// 1-6 mm, so the waypoints' noise must stay well under a centimetre. Measured at iteration 0 on
+  /// drawer_a-c and door_a-c (demonstration seed 1, every prior succeeding; learner seed 7, not a
+  /// study seed): σ 0.1 → 74 % / 73 % (drawers / doors), 0.15 → 59 / 48 %, 0.2 → 36 / 30 %; at
+  /// 0.3 the first study's iteration 0 (seeds 0-2) had 10 / 13 % (docs/learner.md, "Choosing σ").
+  double sigma = 0.1;
   /// design.md's scaled units per index of Ψ: 0.05 m, 0.3 rad, 0.5.
   std::array<double, 13> psi_scale = {0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05,
                                       0.05, 0.05, 0.3,  0.3,  0.3,  0.5};
