@@ -249,7 +249,12 @@ void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& prog
               const std::vector<cv::Mat> frames = AgentAgnosticRobotVideo(
                   video, task, config_.robot_mask_dilate_px, config_.agent_agnostic);
               r.executed = true;
-              r.cost = VideoCost(encoder_, human[k], frames, config_.augment, DeriveSeed(seed, {3}));
+              // The same augmentations for every sample of the task: the elites are chosen by
+              // comparing the samples' costs, so each must be measured through the same views.
+              // (Seeded per sample, the crops and flips moved the cost more than a drawer's
+              // opening did: docs/learner.md, "The cost's augmentations".)
+              r.cost = VideoCost(encoder_, human[k], frames, config_.augment,
+                                 DeriveSeed(config_.seed, {4, static_cast<std::uint64_t>(k)}));
               r.change = ChangeScore(encoder_, frames);
               r.stopped = video.stopped;
               r.stop_reason = video.stop_reason;

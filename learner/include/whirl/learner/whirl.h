@@ -10,7 +10,9 @@
 /// and never read.
 ///
 /// Every random draw comes from a seed derived from (config seed, iteration, task, sample,
-/// attempt), and policies are fitted with seeds derived likewise, so a run is a pure function of
+/// attempt) — except the cost's augmentations, which are one set per task (config seed, task),
+/// so that all of a task's samples are compared through the same views — and policies are
+/// fitted with seeds derived likewise, so a run is a pure function of
 /// its config and inputs: an experiment resumed from its store replays the recorded samples (and
 /// checks that each matches what it would draw) and continues bit-identically.
 
