@@ -155,6 +155,13 @@ TEST_F(ExperimentStoreTest, KillNineLosesAtMostTheRecordInFlight) {
       ExperimentStore store = ExperimentStore::Resume(dir_);
       for (int i = 0;; ++i) store.Append(Sample(i % 1000));
     }
+    // The kill lands while the child appends: after its first line is on disk (however slow
+    // the machine: up to 20 s), then a random 2-60 ms more.
+    for (int wait = 0; wait < 2000; ++wait) {
+      std::error_code ec;
+      if (fs::file_size(dir_ / "record.jsonl", ec) > 0 && !ec) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
     std::this_thread::sleep_for(std::chrono::microseconds(
         std::uniform_int_distribution<int>(2000, 60000)(rng)));
     ::kill(child, SIGKILL);
@@ -169,6 +176,7 @@ TEST_F(ExperimentStoreTest, KillNineLosesAtMostTheRecordInFlight) {
       ASSERT_EQ(SampleRecordJson(store.records()[i]), SampleRecordJson(Sample(static_cast<int>(i % 1000))));
     }
     const std::string text = FileText(dir_ / "record.jsonl");
+    ASSERT_FALSE(text.empty());
     EXPECT_EQ(text.back(), '\n');
   }
 }
