@@ -98,17 +98,9 @@ void RunDemo(const DemoOptions& options) {
 
   // Summaries from the record (success labels: evaluation only).
   const RecordCounts counts = CountRecord(records, config.iterations);
-  TypeCounts by_type;
-  AddByType(counts, setup, config.iterations, &by_type);
-  Json results;
-  results["about"]["command"] = std::string("whirl demo") + (options.quick ? " --quick" : "") +
-                                " --seed " + std::to_string(options.seed);
-  results["about"]["seeds"] = {options.seed};
-  results["about"]["note"] =
-      "keys other than 'about' are methods: method -> task type -> split -> success rate per "
-      "iteration (iteration 0: Gaussian samples around the prior)";
-  results["about"]["prior"] = setup.PriorSummary();
-  results["WHIRL"] = RatesJson(by_type);
+  Json results = ExperimentResults(std::string("whirl demo") + (options.quick ? " --quick" : "") +
+                                       " --seed " + std::to_string(options.seed),
+                                   options.seed, setup, counts, config.iterations);
   std::printf("\n%-13s %-5s %-9s %8s %8s %8s  %s\n", "task", "split", "iteration", "executed", "success",
               "rate", "screened out (reason: draws)");
   for (const auto& t : setup.tasks()) {

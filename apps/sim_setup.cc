@@ -179,6 +179,23 @@ Json RatesJson(const TypeCounts& counts) {
   return j;
 }
 
+const char* const kResultsNote =
+    "keys other than 'about' are methods: method -> task type -> split -> success rate per "
+    "iteration (iteration 0: Gaussian samples around the prior)";
+
+Json ExperimentResults(const std::string& command, std::uint64_t seed, const SimSetup& setup,
+                       const RecordCounts& counts, int iterations) {
+  TypeCounts by_type;
+  AddByType(counts, setup, iterations, &by_type);
+  Json results;
+  results["about"]["command"] = command;
+  results["about"]["seeds"] = {seed};
+  results["about"]["note"] = kResultsNote;
+  results["about"]["prior"] = setup.PriorSummary();
+  results["WHIRL"] = RatesJson(by_type);
+  return results;
+}
+
 void DrawLearningCurves(const Json& results, const std::vector<std::string>& methods,
                         const std::string& title, int iterations, const fs::path& path) {
   const cv::Scalar colours[] = {{200, 80, 30}, {40, 160, 40}, {40, 40, 200}, {150, 60, 150}, {0, 140, 200}};

@@ -103,6 +103,14 @@ void AddByType(const RecordCounts& counts, const SimSetup& setup, int iterations
 /// type → split → [success rate per iteration] (null where nothing executed).
 Json RatesJson(const TypeCounts& counts);
 
+/// results.json's `about.note`: how the file is read (all of demo, train and study).
+extern const char* const kResultsNote;
+
+/// results.json of one WHIRL experiment (demo, train): about {command, seeds [seed], note,
+/// prior}, and "WHIRL": type -> split -> rates per iteration of `counts`.
+Json ExperimentResults(const std::string& command, std::uint64_t seed, const SimSetup& setup,
+                       const RecordCounts& counts, int iterations);
+
 /// A PNG of results.json's rates: a panel per task type (columns) and split (rows), a line per
 /// method. Throws std::runtime_error naming the file when it cannot be written.
 void DrawLearningCurves(const Json& results, const std::vector<std::string>& methods,

@@ -237,9 +237,7 @@ void RunStudy(const StudyOptions& options) {
   std::string command = "whirl study --seeds " + std::to_string(options.seeds) + " --first-seed " +
                         std::to_string(options.first_seed) + (options.quick ? " --quick" : "");
   json["about"]["command"] = command;
-  json["about"]["note"] =
-      "keys other than 'about' are methods: method -> task type -> split -> success rate per "
-      "iteration (iteration 0: Gaussian samples around the prior), pooled over seeds and instances";
+  json["about"]["note"] = std::string(kResultsNote) + ", pooled over seeds and instances";
   for (const SeedResult& r : results) json["about"]["seeds"].push_back(r.seed);
   json["about"]["iterations"] = base.iterations;
   json["about"]["samples"] = base.samples;

@@ -160,20 +160,12 @@ void RunTrain(const TrainOptions& o) {
       RunExperiment(config, setup, dir / "experiment", [&](int done, int) { progress.Update(done); });
 
   const RecordCounts counts = CountRecord(records, config.iterations);
-  TypeCounts by_type;
-  AddByType(counts, setup, config.iterations, &by_type);
-  Json results;
-  results["about"]["command"] = o.resume.empty() ? "whirl train --config " + o.config + " --out " + o.out
-                                                 : "whirl train --resume " + o.resume;
-  results["about"]["seeds"] = {e.seed};
-  results["about"]["note"] =
-      "keys other than 'about' are methods: method -> task type -> split -> success rate per "
-      "iteration (iteration 0: Gaussian samples around the prior)";
-  results["about"]["prior"] = setup.PriorSummary();
+  Json results = ExperimentResults(o.resume.empty() ? "whirl train --config " + o.config + " --out " + o.out
+                                                    : "whirl train --resume " + o.resume,
+                                   e.seed, setup, counts, config.iterations);
   for (const auto& [task, per] : counts) {
     for (const Counts& c : per) results["about"]["instances"][task].push_back(Rate(c));
   }
-  results["WHIRL"] = RatesJson(by_type);
   calibration::WriteTextFileAtomically(dir / "results.json", results.dump(2) + "\n");
   DrawLearningCurves(results, {"WHIRL"}, "whirl train: success per iteration", config.iterations,
                      dir / "learning_curve.png");
