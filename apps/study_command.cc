@@ -171,46 +171,48 @@ void RunStudy(const StudyOptions& options) {
       if (std::find(types.begin(), types.end(), type) == types.end()) types.push_back(type);
     }
     for (std::size_t ti = 0; ti < types.size(); ++ti) {
-    const std::string type = types[ti];
-    const TaskFilter of_type = [type](const twin::Task& t) { return type == twin::ToString(t.type); };
-    std::vector<learner::SampleRecord> whirl_record;
-    for (const Method& m : methods) {
-      learner::WhirlConfig config = m.config;
-      config.seed = learner::DeriveSeed(r.seed, {static_cast<std::uint64_t>(ti)});
-      const fs::path experiment = dir / Slug(m.name) / type;
-      const int before = [&] {
-        if (!fs::exists(experiment / "record.jsonl")) return 0;
-        return static_cast<int>(learner::ExperimentStore::Resume(experiment).records().size());
-      }();
-      if (m.shares_iteration0 && has_whirl && before == 0 && !whirl_record.empty()) {
-        learner::ExperimentStore store = learner::ExperimentStore::Create(experiment);
-        for (const learner::SampleRecord& s : whirl_record) {
-          if (s.iteration == 0) store.Append(s);
+      const std::string type = types[ti];
+      const TaskFilter of_type = [type](const twin::Task& t) {
+        return type == twin::ToString(t.type);
+      };
+      std::vector<learner::SampleRecord> whirl_record;
+      for (const Method& m : methods) {
+        learner::WhirlConfig config = m.config;
+        config.seed = learner::DeriveSeed(r.seed, {static_cast<std::uint64_t>(ti)});
+        const fs::path experiment = dir / Slug(m.name) / type;
+        // A method that shares WHIRL's iteration 0 starts from a copy of it, unless a record of
+        // its own is there already (a resumed study).
+        if (m.shares_iteration0 && has_whirl && !whirl_record.empty() &&
+            !fs::exists(experiment / "record.jsonl")) {
+          learner::ExperimentStore store = learner::ExperimentStore::Create(experiment);
+          for (const learner::SampleRecord& s : whirl_record) {
+            if (s.iteration == 0) store.Append(s);
+          }
         }
+        int last = 0;
+        const std::vector<learner::SampleRecord> record = RunExperiment(
+            config, setup, experiment,
+            [&](int d, int) {
+              const int now = done.fetch_add(d - last) + (d - last);
+              last = d;
+              std::lock_guard<std::mutex> lock(progress_mutex);
+              progress->Update(now);
+            },
+            of_type);
+        if (m.name == "WHIRL") whirl_record = record;
+        const RecordCounts counts = CountRecord(record, config.iterations);
+        TypeCounts mine;
+        AddByType(counts, setup, config.iterations, &mine);
+        r.by_method[m.name][type] = mine[type];
+        for (const auto& [task, per] : counts) r.instances[m.name][task] = per;
+        std::string line = "  seed " + std::to_string(r.seed) + ", " + type + ", " + m.name + ":";
+        for (const auto& [split, per] : mine[type]) {
+          line += "  " + split + " ";
+          for (std::size_t it = 0; it < per.size(); ++it)
+            line += (it ? " / " : "") + Percent(Rate(per[it]));
+        }
+        print(line);
       }
-      int last = 0;
-      const std::vector<learner::SampleRecord> record = RunExperiment(
-          config, setup, experiment,
-          [&](int d, int) {
-            const int now = done.fetch_add(d - last) + (d - last);
-            last = d;
-            std::lock_guard<std::mutex> lock(progress_mutex);
-            progress->Update(now);
-          },
-          of_type);
-      if (m.name == "WHIRL") whirl_record = record;
-      const RecordCounts counts = CountRecord(record, config.iterations);
-      TypeCounts mine;
-      AddByType(counts, setup, config.iterations, &mine);
-      r.by_method[m.name][type] = mine[type];
-      for (const auto& [task, per] : counts) r.instances[m.name][task] = per;
-      std::string line = "  seed " + std::to_string(r.seed) + ", " + type + ", " + m.name + ":";
-      for (const auto& [split, per] : mine[type]) {
-        line += "  " + split + " ";
-        for (std::size_t it = 0; it < per.size(); ++it) line += (it ? " / " : "") + Percent(Rate(per[it]));
-      }
-      print(line);
-    }
     }
   };
   std::vector<std::thread> pool;
