@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "whirl/twin/sim_human.h"
 
@@ -53,6 +54,34 @@ TEST(SimViewTest, RendersTheObjectTheRobotAndTheFloorWithTheirLabels) {
   ASSERT_TRUE(uv);
   EXPECT_EQ(with.label.at<std::uint16_t>(static_cast<int>(std::lround(uv->y())), static_cast<int>(std::lround(uv->x()))),
             kLabelObject);
+}
+
+// The demonstration's camera and the robot's draw the same kitchen in the same colours: away from
+// the hand, frame 0 of a demonstration (the object still at its start) and the robot's view of the
+// kitchen without the robot differ only by the sensor noise. Each pixel carries N(0, 2 DN) per
+// channel, so the mean absolute difference of two is about 2.3 DN (less after the 0.5 px blur);
+// 4 DN fails a palette of its own (the demonstration's own one differed by 7-14 DN a channel,
+// averaged over these pixels, the floor and the wall included).
+TEST(SimViewTest, TheDemonstrationSeesTheKitchenAsTheRobotsCameraDoes) {
+  for (const char* name : {"drawer_b", "door_a", "dishwasher_c"}) {
+    SCOPED_TRACE(name);
+    const Task task = LoadTaskYaml(kSource / "assets/tasks" / (std::string(name) + ".yaml"));
+    const RobotModel robot = RobotModel::LoadUrdf(task.robot_urdf);
+    const SimKitchenView view(task, robot);
+    const RgbdFrame kitchen = view.Render(KitchenPositions(task, task.object_start), nullptr, RgbdOptions{});
+    const SimulatedHumanDemo demo(task, SimHumanOptions{});
+    const RgbdFrame human = demo.Frame(0).rgbd;
+    ASSERT_EQ(human.colour_bgr.size(), kitchen.colour_bgr.size());
+    // Away from the hand and its forearm (3 px more, for the blur), where both see the same body.
+    cv::Mat hand = (human.label == kLabelHand) | (human.label == kLabelOtherHand);
+    cv::dilate(hand, hand, cv::Mat(), cv::Point(-1, -1), 3);
+    const cv::Mat same = (human.label == kitchen.label) & ~hand & (kitchen.label != 0);
+    ASSERT_GT(cv::countNonZero(same), human.label.total() / 2);
+    cv::Mat difference;
+    cv::absdiff(human.colour_bgr, kitchen.colour_bgr, difference);
+    const cv::Scalar mean = cv::mean(difference, same);
+    for (int c = 0; c < 3; ++c) EXPECT_LT(mean[c], 4.0) << "channel " << c;
+  }
 }
 
 TEST(SimViewTest, SceneHoldsTheKitchenNotTheRobot) {

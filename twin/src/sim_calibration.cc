@@ -91,7 +91,7 @@ SimCalibrationTruth WriteSimCalibrationDataset(const Task& task, const RobotMode
   const Pose X_WC = task.X_WB * task.X_BC;
   const SimulatedRgbdCamera camera(task.camera, X_WC);
   std::vector<RenderShape> kitchen =
-      ShapesOf(task.kitchen, KitchenPositions(task, task.object_start), Pose::Identity(), kLabelKitchen, {120, 160, 200});
+      KitchenRenderShapes(task, KitchenPositions(task, task.object_start));
   // The kitchen in B, for rejecting poses that would put the arm into it.
   std::vector<Eigen::Vector3f> kitchen_B;
   for (const auto& p : SurfacePoints(kitchen, 0.02)) kitchen_B.push_back((task.X_WB.inverse() * p.cast<double>()).cast<float>());

@@ -328,7 +328,6 @@ struct SimulatedHumanDemo::Plan {
   SimulatedRgbdCamera camera;
   // The image in normalized coordinates (x/z, y/z): min x, max x, min y, max y.
   Eigen::Vector4d view_bounds;
-  std::vector<std::uint16_t> link_label;
 
   // The hand and the person.
   HandModel hand_model;
@@ -482,16 +481,7 @@ struct SimulatedHumanDemo::Plan {
   }
 
   std::vector<RenderShape> KitchenShapes(double q) const {
-    std::vector<RenderShape> out;
-    const std::vector<Pose> X_WL = task.kitchen.ForwardKinematics(KitchenPositions(task, q));
-    const int handle = task.kitchen.LinkIndex(task.handle_link);
-    for (size_t l = 0; l < task.kitchen.links().size(); ++l) {
-      const cv::Vec3b colour =
-          static_cast<int>(l) == handle ? cv::Vec3b{150, 150, 155} : cv::Vec3b{120, 160, 200};
-      for (const CollisionShape& s : task.kitchen.links()[l].collisions) {
-        out.push_back({s, X_WL[l], link_label[l], colour});
-      }
-    }
+    std::vector<RenderShape> out = KitchenRenderShapes(task, KitchenPositions(task, q));
     out.push_back(FloorRenderShape());
     return out;
   }
@@ -684,16 +674,8 @@ SimulatedHumanDemo::SimulatedHumanDemo(const Task& task, const SimHumanOptions& 
   p.num_frames = std::max(1, static_cast<int>(std::lround(duration * p.fps)));
   p.view_bounds = ViewBounds(task.camera);
 
-  // Labels: the task's moving part (every link below the object joint) and the rest.
   const RobotModel& kitchen = task.kitchen;
   const Joint& joint = kitchen.joints()[kitchen.JointIndex(task.object_joint)];
-  p.link_label.assign(kitchen.links().size(), kLabelKitchen);
-  for (size_t l = 0; l < kitchen.links().size(); ++l) {
-    for (int j = kitchen.links()[l].parent_joint; j >= 0;
-         j = kitchen.links()[kitchen.joints()[j].parent_link].parent_joint) {
-      if (kitchen.joints()[j].name == joint.name) p.link_label[l] = kLabelObject;
-    }
-  }
 
   // --- Every draw of the motion, in a fixed order. ---
   std::mt19937_64 rng(StreamSeed(p.stream_seed, kStreamMotion, 0));

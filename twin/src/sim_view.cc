@@ -32,16 +32,7 @@ calibration::CameraModel ScaledCamera(const calibration::CameraModel& camera, do
 }
 
 SimKitchenView::SimKitchenView(const Task& task, const RobotModel& robot, double scale)
-    : task_(task), robot_(robot), camera_(ScaledCamera(task.camera, scale), task.X_WB * task.X_BC) {
-  const RobotModel& kitchen = task.kitchen;
-  const int object_joint = kitchen.JointIndex(task.object_joint);
-  object_link_.assign(kitchen.links().size(), false);
-  for (int link : kitchen.topological_order()) {
-    const int j = kitchen.links()[link].parent_joint;
-    if (j < 0) continue;
-    object_link_[link] = j == object_joint || object_link_[kitchen.joints()[j].parent_link];
-  }
-}
+    : task_(task), robot_(robot), camera_(ScaledCamera(task.camera, scale), task.X_WB * task.X_BC) {}
 
 RenderShape FloorRenderShape() {
   RenderShape floor;
@@ -53,23 +44,34 @@ RenderShape FloorRenderShape() {
   return floor;
 }
 
-RgbdFrame SimKitchenView::Render(const Eigen::VectorXd& q_kitchen, const Eigen::VectorXd* q_robot,
-                                 const RgbdOptions& options,
-                                 const std::vector<RenderShape>& extra) const {
-  const RobotModel& kitchen = task_.kitchen;
+std::vector<RenderShape> KitchenRenderShapes(const Task& task, const Eigen::VectorXd& q_kitchen) {
+  const RobotModel& kitchen = task.kitchen;
+  const int object_joint = kitchen.JointIndex(task.object_joint);
+  const int handle = kitchen.LinkIndex(task.handle_link);
+  std::vector<bool> object_link(kitchen.links().size(), false);
+  for (int link : kitchen.topological_order()) {
+    const int j = kitchen.links()[link].parent_joint;
+    if (j < 0) continue;
+    object_link[link] = j == object_joint || object_link[kitchen.joints()[j].parent_link];
+  }
   std::vector<RenderShape> shapes;
   const std::vector<Pose> X_WL = kitchen.ForwardKinematics(q_kitchen);
   for (std::size_t i = 0; i < kitchen.links().size(); ++i) {
+    // BGR: the carcass light grey, the moving front wood-coloured, the handle metal grey.
+    const cv::Vec3b colour = static_cast<int>(i) == handle ? cv::Vec3b(150, 150, 155)
+                             : object_link[i]              ? cv::Vec3b(70, 115, 165)
+                                                           : cv::Vec3b(190, 200, 205);
     for (const CollisionShape& s : kitchen.links()[i].collisions) {
-      RenderShape r;
-      r.shape = s;
-      r.X_WL = X_WL[i];
-      r.label = object_link_[i] ? kLabelObject : kLabelKitchen;
-      // Carcass light grey, moving fronts wood-coloured (BGR).
-      r.colour_bgr = object_link_[i] ? cv::Vec3b(70, 115, 165) : cv::Vec3b(190, 200, 205);
-      shapes.push_back(std::move(r));
+      shapes.push_back({s, X_WL[i], object_link[i] ? kLabelObject : kLabelKitchen, colour});
     }
   }
+  return shapes;
+}
+
+RgbdFrame SimKitchenView::Render(const Eigen::VectorXd& q_kitchen, const Eigen::VectorXd* q_robot,
+                                 const RgbdOptions& options,
+                                 const std::vector<RenderShape>& extra) const {
+  std::vector<RenderShape> shapes = KitchenRenderShapes(task_, q_kitchen);
   shapes.push_back(FloorRenderShape());
   if (q_robot != nullptr) {
     for (RenderShape& r : ShapesOf(robot_, *q_robot, task_.X_WB, kLabelRobot, {60, 60, 60})) {

@@ -37,6 +37,14 @@ inline constexpr std::uint16_t kLabelOtherHand = 7;
 /// grey, labelled kLabelFloor.
 RenderShape FloorRenderShape();
 
+/// The kitchen at `q_kitchen` as every simulated camera draws it — the robot's, the
+/// demonstration's and the calibration views' — so that the same kitchen looks the same in each:
+/// the task's moving part (the links below its object joint) wood-coloured and labelled
+/// kLabelObject, its handle grey, the rest light grey and labelled kLabelKitchen. (The human's
+/// and the calibration views once drew it in a palette of their own, which made the human's
+/// video and the robot's differ where the scene did not: docs/simulated-kitchen.md.)
+std::vector<RenderShape> KitchenRenderShapes(const Task& task, const Eigen::VectorXd& q_kitchen);
+
 class SimKitchenView {
  public:
   /// Keeps references to `task` and `robot`. `scale` as ScaledCamera.
@@ -55,7 +63,6 @@ class SimKitchenView {
   const Task& task_;
   const RobotModel& robot_;
   SimulatedRgbdCamera camera_;
-  std::vector<bool> object_link_;  // per kitchen link: moved by the task's object joint
 };
 
 /// The twin's scene of the task: one depth frame (D415 noise, seeded) of the kitchen at the
