@@ -4,7 +4,8 @@
 # two moments and resumed with --resume ends with the record of an uninterrupted run; bad
 # experiment files are refused naming the file and field; the study writes
 # method -> task type -> split -> rates for the four methods, and the methods that share WHIRL's
-# iteration 0 (no exploration, BC) hold exactly WHIRL's iteration-0 record.
+# iteration 0 (no exploration, BC) hold exactly WHIRL's iteration-0 record; a study killed twice
+# and re-run ends with the uninterrupted study's records and rates.
 # Usage: train_study_cli_test.sh PATH/TO/whirl
 whirl="$1"
 . "$(dirname "$0")/common.sh"
@@ -97,5 +98,35 @@ bc = [json.loads(l) for l in open(d + "/seed_0/bc/drawer/record.jsonl")]
 assert all(x["policy"] == "bc" for x in bc if x["iteration"] == 1), "BC's iteration 1 is not drawn from its fit"
 PY
 expect_text "$work/out" "BC" "the table lists BC"
+
+# The study killed (kill -9) at two moments, each time re-run with the same command: in WHIRL's
+# record (its 5th line), then in no agent-agnostic's (its 3rd, after two methods are done). The
+# re-run resumes every store, so every record and every rate equals the uninterrupted study's.
+study_args=(study --quick --seeds 1 --tasks drawer_a,drawer_d --out "$work/sk")
+for watch in "whirl:5" "no_agent_agnostic:3"; do
+  m=${watch%%:*}; k=${watch##*:}
+  rec="$work/sk/seed_0/$m/drawer/record.jsonl"
+  "$whirl" "${study_args[@]}" >"$work/kout" 2>&1 &
+  pid=$!
+  while kill -0 "$pid" 2>/dev/null; do
+    n=$( [ -f "$rec" ] && wc -l < "$rec" || echo 0)
+    [ "$n" -ge "$k" ] && break
+    sleep 0.1
+  done
+  kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  [ ! -f "$work/sk/results.json" ] || fail "study kill in $m: the study had finished before the kill"
+done
+expect_code 0 "study re-run after two kills" -- "$whirl" "${study_args[@]}"
+for m in whirl no_exploration no_agent_agnostic bc; do
+  cmp -s "$work/s/seed_0/$m/drawer/record.jsonl" "$work/sk/seed_0/$m/drawer/record.jsonl" \
+    || fail "study kill: $m's resumed record differs from the uninterrupted one"
+done
+python3 - "$work/s/results.json" "$work/sk/results.json" <<'PY' || fail "study kill: the resumed rates differ"
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+for m in ("WHIRL", "no exploration", "no agent-agnostic", "BC"):
+    assert a[m] == b[m], (m, a[m], b[m])
+assert a["about"]["per_seed"] == b["about"]["per_seed"]
+PY
 
 finish train_study_cli_test
