@@ -27,6 +27,21 @@ demo_seed: 1
 calibration_poses: 8
 YAML
 
+# Runs a command in the background and kills it (kill -9) as soon as FILE has N lines, or lets
+# it end if it ends first. Usage: kill_at_lines FILE N COMMAND...
+kill_at_lines() {
+  local file="$1" n="$2"
+  shift 2
+  "$@" >"$work/kout" 2>&1 &
+  local pid=$!
+  while kill -0 "$pid" 2>/dev/null; do
+    [ "$( [ -f "$file" ] && wc -l < "$file" || echo 0)" -ge "$n" ] && break
+    sleep 0.1
+  done
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+}
+
 # An uninterrupted run.
 expect_code 0 "train" -- "$whirl" train --config "$work/exp.yaml" --out "$work/a"
 for f in exp.yaml results.json learning_curve.png experiment/record.jsonl experiment/checkpoints/iter_001/pi.bin; do
@@ -46,14 +61,7 @@ expect_text "$work/err" "holds an experiment already" "refusal"
 # Killed at two moments (after the first and the fifth sample), then resumed.
 for k in 1 5; do
   d="$work/k$k"
-  "$whirl" train --config "$work/exp.yaml" --out "$d" >"$work/kout" 2>&1 &
-  pid=$!
-  while kill -0 "$pid" 2>/dev/null; do
-    n=$( [ -f "$d/experiment/record.jsonl" ] && wc -l < "$d/experiment/record.jsonl" || echo 0)
-    [ "$n" -ge "$k" ] && break
-    sleep 0.2
-  done
-  kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  kill_at_lines "$d/experiment/record.jsonl" "$k" "$whirl" train --config "$work/exp.yaml" --out "$d"
   killed_at=$(wc -l < "$d/experiment/record.jsonl")
   [ "$killed_at" -lt "$lines" ] || fail "kill $k: the run had finished before the kill"
   expect_code 0 "train --resume after kill -9 ($killed_at lines)" -- "$whirl" train --resume "$d"
@@ -105,15 +113,7 @@ expect_text "$work/out" "BC" "the table lists BC"
 study_args=(study --quick --seeds 1 --tasks drawer_a,drawer_d --out "$work/sk")
 for watch in "whirl:5" "no_agent_agnostic:3"; do
   m=${watch%%:*}; k=${watch##*:}
-  rec="$work/sk/seed_0/$m/drawer/record.jsonl"
-  "$whirl" "${study_args[@]}" >"$work/kout" 2>&1 &
-  pid=$!
-  while kill -0 "$pid" 2>/dev/null; do
-    n=$( [ -f "$rec" ] && wc -l < "$rec" || echo 0)
-    [ "$n" -ge "$k" ] && break
-    sleep 0.1
-  done
-  kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  kill_at_lines "$work/sk/seed_0/$m/drawer/record.jsonl" "$k" "$whirl" "${study_args[@]}"
   [ ! -f "$work/sk/results.json" ] || fail "study kill in $m: the study had finished before the kill"
 done
 expect_code 0 "study re-run after two kills" -- "$whirl" "${study_args[@]}"
