@@ -240,6 +240,58 @@ TEST(RobotModelTest, ThreeLinkCollisions) {
   EXPECT_TRUE(robot.links()[robot.LinkIndex("turntable")].collisions.empty());
 }
 
+// A collision takes the colour of the <visual> that draws it (the same geometry and origin): a
+// named material defined at the top, or one given in place; a visual elsewhere, of another size
+// or without a colour gives none.
+TEST(RobotModelTest, CollisionsTakeTheColourOfTheirVisual) {
+  const TempDir dir("whirl_robot_colours");
+  const fs::path urdf = dir.Write("colours.urdf", R"(<robot name="colours">
+  <material name="oak"><color rgba="0.72 0.56 0.38 1"/></material>
+  <link name="base">
+    <visual><origin xyz="0 0 0.5"/><geometry><box size="1 0.5 0.2"/></geometry><material name="oak"/></visual>
+    <collision><origin xyz="0 0 0.5"/><geometry><box size="1 0.5 0.2"/></geometry></collision>
+    <visual><origin xyz="0 0 1" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.1" length="0.3"/></geometry>
+      <material name="red"><color rgba="1 0 0 1"/></material></visual>
+    <collision><origin xyz="0 0 1" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.1" length="0.3"/></geometry></collision>
+    <visual><origin xyz="0 0 2"/><geometry><sphere radius="0.1"/></geometry><material name="oak"/></visual>
+    <collision><origin xyz="0 0 2.01"/><geometry><sphere radius="0.1"/></geometry></collision>
+    <visual><origin xyz="1 0 0"/><geometry><box size="0.1 0.1 0.1"/></geometry><material name="oak"/></visual>
+    <collision><origin xyz="1 0 0"/><geometry><box size="0.1 0.1 0.2"/></geometry></collision>
+    <visual><origin xyz="2 0 0"/><geometry><box size="0.1 0.1 0.1"/></geometry></visual>
+    <collision><origin xyz="2 0 0"/><geometry><box size="0.1 0.1 0.1"/></geometry></collision>
+    <collision><origin xyz="3 0 0"/><geometry><box size="0.1 0.1 0.1"/></geometry></collision>
+  </link>
+</robot>)");
+  const RobotModel robot = RobotModel::LoadUrdf(urdf);
+  const auto& shapes = robot.links()[robot.LinkIndex("base")].collisions;
+  ASSERT_EQ(shapes.size(), 6u);
+  ASSERT_TRUE(shapes[0].colour_rgb.has_value());
+  EXPECT_NEAR((*shapes[0].colour_rgb - Eigen::Vector3d(0.72, 0.56, 0.38)).norm(), 0.0, 1e-6);
+  ASSERT_TRUE(shapes[1].colour_rgb.has_value());
+  EXPECT_NEAR((*shapes[1].colour_rgb - Eigen::Vector3d(1, 0, 0)).norm(), 0.0, 1e-6);
+  EXPECT_FALSE(shapes[2].colour_rgb.has_value()) << "a visual 1 cm away is not this collision's";
+  EXPECT_FALSE(shapes[3].colour_rgb.has_value()) << "a visual of another size";
+  EXPECT_FALSE(shapes[4].colour_rgb.has_value()) << "a visual without a material";
+  EXPECT_FALSE(shapes[5].colour_rgb.has_value()) << "no visual";
+}
+
+// Every collision of the shipped kitchens has its visual's colour (the files repeat each
+// collision box as a visual: docs/kitchens-and-tasks.md).
+TEST(RobotModelTest, ShippedKitchensColourEveryCollision) {
+  for (const char* k : {"kitchen_a", "kitchen_b", "kitchen_c", "kitchen_d", "kitchen_e"}) {
+    const RobotModel kitchen =
+        RobotModel::LoadUrdf(fs::path(WHIRL_SOURCE_DIR) / "assets/kitchen" / (std::string(k) + ".urdf"));
+    int shapes = 0;
+    for (const Link& l : kitchen.links()) {
+      for (const CollisionShape& s : l.collisions) {
+        ++shapes;
+        EXPECT_TRUE(s.colour_rgb.has_value()) << k << ", link " << l.name;
+      }
+    }
+    EXPECT_GT(shapes, 20) << k;
+  }
+}
+
 TEST(RobotModelTest, ThreeLinkForwardKinematicsMatchesHandComputation) {
   const RobotModel robot = RobotModel::LoadUrdf(kData / "three_link.urdf");
   const double s = 0.25, th = M_PI / 6, phi = 0.7;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -223,6 +224,54 @@ std::string FormatNumber(double v) {
   return s.str();
 }
 
+// Whether a <visual> draws exactly a <collision>: the same geometry (kind, sizes; a mesh's file
+// and scale) at the same origin, to 1e-9.
+bool SameGeometry(const urdf::Visual& v, const urdf::Collision& c) {
+  if (!v.geometry || !c.geometry || v.geometry->type != c.geometry->type) return false;
+  auto near = [](double a, double b) { return std::abs(a - b) <= 1e-9; };
+  auto near3 = [&near](const urdf::Vector3& a, const urdf::Vector3& b) {
+    return near(a.x, b.x) && near(a.y, b.y) && near(a.z, b.z);
+  };
+  const urdf::Rotation& rv = v.origin.rotation;
+  const urdf::Rotation& rc = c.origin.rotation;
+  // q and -q are one rotation.
+  const double dot = rv.x * rc.x + rv.y * rc.y + rv.z * rc.z + rv.w * rc.w;
+  if (!near3(v.origin.position, c.origin.position) || !near(std::abs(dot), 1.0)) return false;
+  switch (c.geometry->type) {
+    case urdf::Geometry::BOX:
+      return near3(static_cast<const urdf::Box&>(*v.geometry).dim,
+                   static_cast<const urdf::Box&>(*c.geometry).dim);
+    case urdf::Geometry::CYLINDER: {
+      const auto& a = static_cast<const urdf::Cylinder&>(*v.geometry);
+      const auto& b = static_cast<const urdf::Cylinder&>(*c.geometry);
+      return near(a.radius, b.radius) && near(a.length, b.length);
+    }
+    case urdf::Geometry::SPHERE:
+      return near(static_cast<const urdf::Sphere&>(*v.geometry).radius,
+                  static_cast<const urdf::Sphere&>(*c.geometry).radius);
+    case urdf::Geometry::MESH: {
+      const auto& a = static_cast<const urdf::Mesh&>(*v.geometry);
+      const auto& b = static_cast<const urdf::Mesh&>(*c.geometry);
+      return a.filename == b.filename && near3(a.scale, b.scale);
+    }
+    default:
+      return false;
+  }
+}
+
+// The colour of the link's <visual> that draws the collision `c`, if it has one.
+std::optional<Eigen::Vector3d> VisualColour(const urdf::Link& link, const urdf::Collision& c) {
+  std::vector<urdf::VisualSharedPtr> visuals = link.visual_array;
+  if (visuals.empty() && link.visual) visuals.push_back(link.visual);
+  for (const urdf::VisualSharedPtr& v : visuals) {
+    if (!v || !v->material || !SameGeometry(*v, c)) continue;
+    const urdf::Color& k = v->material->color;
+    const Eigen::Vector3d rgb(k.r, k.g, k.b);
+    if (rgb.allFinite() && (rgb.array() >= 0).all() && (rgb.array() <= 1).all()) return rgb;
+  }
+  return std::nullopt;
+}
+
 // Reads one link's collision elements; meshes become convex hulls (cached by file).
 std::vector<CollisionShape> ReadCollisions(
     const urdf::Link& link, const std::string& file, const fs::path& urdf_dir,
@@ -293,6 +342,7 @@ std::vector<CollisionShape> ReadCollisions(
       default:
         throw std::invalid_argument(where + "unknown geometry type");
     }
+    s.colour_rgb = VisualColour(link, c);
     shapes.push_back(std::move(s));
   }
   return shapes;

@@ -57,11 +57,18 @@ std::vector<RenderShape> KitchenRenderShapes(const Task& task, const Eigen::Vect
   std::vector<RenderShape> shapes;
   const std::vector<Pose> X_WL = kitchen.ForwardKinematics(q_kitchen);
   for (std::size_t i = 0; i < kitchen.links().size(); ++i) {
-    // BGR: the carcass light grey, the moving front wood-coloured, the handle metal grey.
-    const cv::Vec3b colour = static_cast<int>(i) == handle ? cv::Vec3b(150, 150, 155)
-                             : object_link[i]              ? cv::Vec3b(70, 115, 165)
-                                                           : cv::Vec3b(190, 200, 205);
+    // Without a colour in the URDF (BGR): the carcass light grey, the moving front
+    // wood-coloured, the handle metal grey.
+    const cv::Vec3b fallback = static_cast<int>(i) == handle ? cv::Vec3b(150, 150, 155)
+                               : object_link[i]              ? cv::Vec3b(70, 115, 165)
+                                                             : cv::Vec3b(190, 200, 205);
     for (const CollisionShape& s : kitchen.links()[i].collisions) {
+      cv::Vec3b colour = fallback;
+      if (s.colour_rgb) {
+        for (int c = 0; c < 3; ++c) {
+          colour[2 - c] = static_cast<unsigned char>(std::lround(255.0 * (*s.colour_rgb)[c]));
+        }
+      }
       shapes.push_back({s, X_WL[i], object_link[i] ? kLabelObject : kLabelKitchen, colour});
     }
   }

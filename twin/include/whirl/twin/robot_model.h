@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,10 @@ struct CollisionShape {
   std::vector<Eigen::Vector3d> hull_vertices;
   /// Pose of the shape in its link: X_LS.
   Pose X_LS = Pose::Identity();
+  /// The colour (RGB, each 0–1) that the URDF gives this shape: the <material> of the link's
+  /// <visual> with the same geometry and <origin>, when there is one with a colour. What the
+  /// simulated cameras draw (twin/sim_view.h); no effect on collisions.
+  std::optional<Eigen::Vector3d> colour_rgb;
 };
 
 struct Link {

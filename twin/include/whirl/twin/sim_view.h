@@ -39,9 +39,11 @@ RenderShape FloorRenderShape();
 
 /// The kitchen at `q_kitchen` as every simulated camera draws it — the robot's, the
 /// demonstration's and the calibration views' — so that the same kitchen looks the same in each:
-/// the task's moving part (the links below its object joint) wood-coloured and labelled
-/// kLabelObject, its handle grey, the rest light grey and labelled kLabelKitchen. (The human's
-/// and the calibration views once drew it in a palette of their own, which made the human's
+/// each collision shape in the colour of the URDF's <visual> that draws it
+/// (CollisionShape::colour_rgb); a shape without one in a fixed palette (the task's moving part
+/// wood-coloured, its handle grey, the rest light grey). The task's moving part (the links below
+/// its object joint) is labelled kLabelObject, the rest kLabelKitchen. (The human's and the
+/// calibration views once drew the kitchen in a palette of their own, which made the human's
 /// video and the robot's differ where the scene did not: docs/simulated-kitchen.md.)
 std::vector<RenderShape> KitchenRenderShapes(const Task& task, const Eigen::VectorXd& q_kitchen);
 
