@@ -104,9 +104,6 @@ void RunDemo(const DemoOptions& options) {
   std::printf("\n%-13s %-5s %-9s %8s %8s %8s  %s\n", "task", "split", "iteration", "executed", "success",
               "rate", "screened out (reason: draws)");
   for (const auto& t : setup.tasks()) {
-    Json instance;
-    instance["type"] = twin::ToString(t->type);
-    instance["split"] = twin::ToString(t->split);
     const std::vector<Counts>& per = counts.at(t->name);
     for (int it = 0; it < config.iterations; ++it) {
       const Counts& c = per[it];
@@ -114,10 +111,7 @@ void RunDemo(const DemoOptions& options) {
       for (const auto& [reason, n] : c.screened_out) why += reason + ": " + std::to_string(n) + "  ";
       std::printf("%-13s %-5s %-9d %8d %8d %8s  %s\n", t->name.c_str(), twin::ToString(t->split), it,
                   c.executed, c.success, Percent(Rate(c)).c_str(), why.empty() ? "none" : why.c_str());
-      instance["rates"].push_back(Rate(c));
-      instance["screened_out"].push_back(c.screened_out);
     }
-    results["about"]["instances"][t->name] = instance;
   }
   calibration::WriteTextFileAtomically(out / "results.json", results.dump(2) + "\n");
   DrawLearningCurves(results, {"WHIRL"}, "WHIRL in the simulated kitchen: success per iteration",

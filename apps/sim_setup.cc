@@ -192,6 +192,19 @@ Json ExperimentResults(const std::string& command, std::uint64_t seed, const Sim
   results["about"]["seeds"] = {seed};
   results["about"]["note"] = kResultsNote;
   results["about"]["prior"] = setup.PriorSummary();
+  for (const auto& t : setup.tasks()) {
+    Json instance;
+    instance["type"] = twin::ToString(t->type);
+    instance["split"] = twin::ToString(t->split);
+    instance["rates"] = Json::array();
+    instance["screened_out"] = Json::array();
+    const auto it = counts.find(t->name);
+    for (int i = 0; it != counts.end() && i < iterations && i < static_cast<int>(it->second.size()); ++i) {
+      instance["rates"].push_back(Rate(it->second[i]));
+      instance["screened_out"].push_back(it->second[i].screened_out);
+    }
+    results["about"]["instances"][t->name] = instance;
+  }
   results["WHIRL"] = RatesJson(by_type);
   return results;
 }

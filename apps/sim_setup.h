@@ -107,7 +107,8 @@ Json RatesJson(const TypeCounts& counts);
 extern const char* const kResultsNote;
 
 /// results.json of one WHIRL experiment (demo, train): about {command, seeds [seed], note,
-/// prior}, and "WHIRL": type -> split -> rates per iteration of `counts`.
+/// prior, instances: task -> {type, split, rates, screened_out} per iteration}, and "WHIRL":
+/// type -> split -> rates per iteration of `counts`.
 Json ExperimentResults(const std::string& command, std::uint64_t seed, const SimSetup& setup,
                        const RecordCounts& counts, int iterations);
 

@@ -163,9 +163,6 @@ void RunTrain(const TrainOptions& o) {
   Json results = ExperimentResults(o.resume.empty() ? "whirl train --config " + o.config + " --out " + o.out
                                                     : "whirl train --resume " + o.resume,
                                    e.seed, setup, counts, config.iterations);
-  for (const auto& [task, per] : counts) {
-    for (const Counts& c : per) results["about"]["instances"][task].push_back(Rate(c));
-  }
   calibration::WriteTextFileAtomically(dir / "results.json", results.dump(2) + "\n");
   DrawLearningCurves(results, {"WHIRL"}, "whirl train: success per iteration", config.iterations,
                      dir / "learning_curve.png");

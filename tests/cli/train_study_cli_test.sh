@@ -48,6 +48,19 @@ for f in exp.yaml results.json learning_curve.png experiment/record.jsonl experi
   [ -f "$work/a/$f" ] || fail "train did not write $f"
 done
 expect_text "$work/out" "drawer_d (test)" "the test instance is reported"
+python3 - "$work/a/results.json" <<'PY' || fail "train's results.json is not as documented"
+import json, sys
+r = json.load(open(sys.argv[1]))
+# The same about.instances as the demo's: task -> {type, split, rates, screened_out}.
+inst = r["about"]["instances"]
+assert set(inst) == {"drawer_a", "drawer_d"}, list(inst)
+assert inst["drawer_a"]["split"] == "train" and inst["drawer_d"]["split"] == "test", inst
+for name, i in inst.items():
+    assert i["type"] == "drawer", (name, i)
+    assert len(i["rates"]) == 2 and len(i["screened_out"]) == 2, (name, i)
+# The type's training rate is drawer_a's (the one training instance).
+assert r["WHIRL"]["drawer"]["train"] == inst["drawer_a"]["rates"], r
+PY
 lines=$(wc -l < "$work/a/experiment/record.jsonl")
 [ "$lines" -ge 12 ] || fail "record.jsonl has $lines lines, want >= 12 (2 iterations x (4 + 2))"
 # Resuming a finished run adds nothing.
