@@ -198,10 +198,12 @@ Json ExperimentResults(const std::string& command, std::uint64_t seed, const Sim
     instance["split"] = twin::ToString(t->split);
     instance["rates"] = Json::array();
     instance["screened_out"] = Json::array();
-    const auto it = counts.find(t->name);
-    for (int i = 0; it != counts.end() && i < iterations && i < static_cast<int>(it->second.size()); ++i) {
-      instance["rates"].push_back(Rate(it->second[i]));
-      instance["screened_out"].push_back(it->second[i].screened_out);
+    // CountRecord gives a task with any record one Counts per iteration.
+    if (const auto it = counts.find(t->name); it != counts.end()) {
+      for (const Counts& c : it->second) {
+        instance["rates"].push_back(Rate(c));
+        instance["screened_out"].push_back(c.screened_out);
+      }
     }
     results["about"]["instances"][t->name] = instance;
   }
