@@ -75,6 +75,27 @@ cv::Mat HumanMask(const DetectionFrame& frame, cv::Size size, double min_score, 
   return mask;
 }
 
+cv::Mat PersonMask(const cv::Mat& segmentation, cv::Size size, int dilate_px) {
+  if (size.width <= 0 || size.height <= 0) {
+    throw std::invalid_argument("PersonMask: image size " + SizeText(size) + " is empty");
+  }
+  if (segmentation.empty() || segmentation.type() != CV_8UC1) {
+    throw std::invalid_argument("PersonMask: the segmentation is not a non-empty CV_8UC1 mask");
+  }
+  if (dilate_px < 0) {
+    throw std::invalid_argument("PersonMask: dilate_px must be >= 0, got " + std::to_string(dilate_px));
+  }
+  cv::Mat on = segmentation > 0, scaled;
+  if (on.size() == size) {
+    scaled = on;
+  } else {
+    cv::resize(on, scaled, size, 0, 0, cv::INTER_AREA);
+    scaled = scaled > 0;
+  }
+  Dilate(scaled, dilate_px);
+  return scaled;
+}
+
 cv::Mat RobotMask(const twin::RobotModel& robot, const Eigen::VectorXd& q,
                   const calibration::CameraModel& camera, const calibration::Pose& X_BC,
                   int dilate_px) {

@@ -25,19 +25,21 @@ SimTask::SimTask(const twin::Task& task, const twin::RobotModel& robot, std::uin
   twin::SimHumanOptions human = options.prior_trial.human;
   human.seed = demo_seed;
   const twin::SimulatedHumanDemo demo(task, human);
-  std::vector<cv::Mat> frames;
+  std::vector<cv::Mat> frames, person_masks;
   std::vector<DetectionFrame> detections;
   std::ostringstream lines;
   for (int i = 0; i < demo.num_frames(); i += options.human_video_stride) {
     twin::HumanDemoFrame f = demo.Frame(i, /*render_out_of_view=*/true);
     frames.push_back(std::move(f.rgbd.colour_bgr));
+    person_masks.push_back(std::move(f.person_mask));
     lines << f.detections_line << '\n';
   }
   std::istringstream in(lines.str());
   const Detections parsed = ParseDetectionsJsonl(in, task.name + " demonstration");
   detections = parsed.frames;
   const calibration::CameraModel& cam = sim_robot_->camera();
-  human_video_ = MakeHumanVideo(frames, detections, cv::Size(cam.width_px, cam.height_px), true);
+  human_video_ =
+      MakeHumanVideo(frames, detections, cv::Size(cam.width_px, cam.height_px), true, person_masks);
   human_video_raw_ = MakeHumanVideo(frames, detections, cv::Size(cam.width_px, cam.height_px), false);
 
   scene_ = std::make_unique<twin::Scene>(

@@ -89,7 +89,8 @@ bool WhirlConfig::IsValid(std::string* why) const {
 
 std::vector<cv::Mat> MakeHumanVideo(const std::vector<cv::Mat>& frames,
                                     const std::vector<DetectionFrame>& detections,
-                                    cv::Size size, bool agent_agnostic) {
+                                    cv::Size size, bool agent_agnostic,
+                                    const std::vector<cv::Mat>& person_masks) {
   std::vector<cv::Mat> out;
   out.reserve(frames.size());
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -102,7 +103,10 @@ std::vector<cv::Mat> MakeHumanVideo(const std::vector<cv::Mat>& frames,
       for (HandDetection& h : scaled.hands) {
         h.bbox_px = {h.bbox_px[0] * sx, h.bbox_px[1] * sy, h.bbox_px[2] * sx, h.bbox_px[3] * sy};
       }
-      const cv::Mat mask = HumanMask(scaled, size);
+      cv::Mat mask = HumanMask(scaled, size);
+      if (i < person_masks.size() && !person_masks[i].empty()) {
+        mask |= PersonMask(person_masks[i], size);
+      }
       if (cv::countNonZero(mask) > 0) small = Inpaint(small, mask, size.width);
     }
     out.push_back(std::move(small));

@@ -95,6 +95,30 @@ TEST(HumanMaskTest, ClipsToTheImageAndRejectsBadArguments) {
   EXPECT_THROW(HumanMask(frame, cv::Size(160, 120), 0.5, 0.5, -1), std::invalid_argument);
 }
 
+// A segmentation mask at another size: a pixel is on when any part of it was (a person's thin
+// limb is not lost in the scaling), then dilated.
+TEST(PersonMaskTest, ScalesConservativelyAndDilates) {
+  cv::Mat seg = cv::Mat::zeros(480, 640, CV_8UC1);
+  seg(cv::Rect(40, 80, 40, 40)).setTo(255);  // 10 x 10 cells at a quarter
+  seg.at<uchar>(401, 602) = 1;               // one pixel: its cell (150, 100)
+  const cv::Mat mask = PersonMask(seg, cv::Size(160, 120), 0);
+  ASSERT_EQ(mask.type(), CV_8UC1);
+  ASSERT_EQ(mask.size(), cv::Size(160, 120));
+  EXPECT_EQ(cv::countNonZero(mask), 10 * 10 + 1);
+  EXPECT_EQ(mask.at<uchar>(20, 10), 255);
+  EXPECT_EQ(mask.at<uchar>(100, 150), 255);
+  EXPECT_EQ(mask.at<uchar>(19, 10), 0);
+  const cv::Mat dilated = PersonMask(seg, cv::Size(160, 120), 1);
+  EXPECT_EQ(dilated.at<uchar>(19, 10), 255);
+  EXPECT_EQ(dilated.at<uchar>(18, 10), 0);
+  // The same size: the mask itself.
+  EXPECT_EQ(cv::countNonZero(PersonMask(seg, seg.size(), 0) != (seg > 0)), 0);
+  EXPECT_THROW(PersonMask(seg, cv::Size(0, 120)), std::invalid_argument);
+  EXPECT_THROW(PersonMask(cv::Mat::zeros(4, 4, CV_16UC1), cv::Size(4, 4)), std::invalid_argument);
+  EXPECT_THROW(PersonMask(cv::Mat(), cv::Size(4, 4)), std::invalid_argument);
+  EXPECT_THROW(PersonMask(seg, cv::Size(160, 120), -1), std::invalid_argument);
+}
+
 // ---------------------------------------------------------------------------------------------
 // RobotMask
 // ---------------------------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -90,6 +91,12 @@ TEST(SimHumanOptions, IsValidNamesTheBadField) {
        "detector.contact_lag_frames"},
       {[](SimHumanOptions& o) { o.detector.side_error = 1.1; }, "detector.side_error"},
       {[](SimHumanOptions& o) { o.detector.wrist_noise_rad = -0.2; }, "detector.wrist_noise_rad"},
+      {[](SimHumanOptions& o) { o.segmenter.mask_resolution = 1; }, "segmenter.mask_resolution"},
+      {[](SimHumanOptions& o) { o.segmenter.box_noise_fraction = -0.1; },
+       "segmenter.box_noise_fraction"},
+      {[](SimHumanOptions& o) { o.segmenter.miss_probability = NAN; },
+       "segmenter.miss_probability"},
+      {[](SimHumanOptions& o) { o.segmenter.min_pixels = -5; }, "segmenter.min_pixels"},
   };
   for (const Case& c : cases) {
     SimHumanOptions o;
@@ -449,11 +456,14 @@ TEST(SimHuman, WritesEveryFile) {
     ASSERT_EQ(colour.type(), CV_8UC3) << name;
     ASSERT_EQ(depth.type(), CV_16UC1) << name;
     ASSERT_EQ(label.type(), CV_16UC1) << name;
+    const cv::Mat mask = cv::imread((dir / "masks" / name).string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(mask.type(), CV_8UC1) << name;
     EXPECT_EQ(depth.cols, 160);
     EXPECT_EQ(depth.rows, 120);
     const HumanDemoFrame f = demo.Frame(i);
     EXPECT_EQ(cv::countNonZero(depth != f.rgbd.depth_mm), 0) << name;
     EXPECT_EQ(cv::countNonZero(label != f.rgbd.label), 0) << name;
+    EXPECT_EQ(cv::countNonZero(mask != f.person_mask), 0) << name;
     EXPECT_EQ(CountLabel(label, kLabelHand) > 0, i == t.frame_interaction) << name;
     EXPECT_GT(CountLabel(label, kLabelKitchen), 0);
     EXPECT_GT(CountLabel(label, kLabelFloor), 0);
@@ -480,6 +490,76 @@ TEST(SimHuman, WritesEveryFile) {
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 141);  // a header and one row per frame
   std::filesystem::remove_all(dir);
+}
+
+// The person's pixels in a label image: the body and both hands with their forearms.
+cv::Mat PersonPixels(const cv::Mat& label) {
+  return (label == kLabelPerson) | (label == kLabelHand) | (label == kLabelOtherHand);
+}
+
+// The person is drawn whole (body, head, legs, upper arms) while they are in the picture, and
+// walks in from, and out to, where no part of them is in it: the first and last frames show the
+// kitchen alone. Off, only the hands and forearms are drawn.
+TEST(SimHuman, ThePersonIsInThePictureWithTheirHandsAndOnlyThen) {
+  for (const char* name : {"drawer_a", "door_b", "dishwasher_c"}) {
+    SCOPED_TRACE(name);
+    const Task task = WithSmallCamera(LoadTask(name), 160);
+    const SimulatedHumanDemo demo(task);
+    const HumanDemoTruth& t = demo.truth();
+    for (int i : {0, demo.num_frames() - 1}) {
+      EXPECT_EQ(cv::countNonZero(PersonPixels(demo.Frame(i).rgbd.label)), 0) << i;
+    }
+    int body_frames = 0;
+    for (int i = t.frame_interaction; i <= t.frame_end; i += 5) {
+      body_frames += CountLabel(demo.Frame(i).rgbd.label, kLabelPerson) > 20;
+    }
+    // Every camera sees at least the upper arm of the person holding the handle.
+    EXPECT_GT(body_frames, 0);
+    SimHumanOptions hands_only;
+    hands_only.body = false;
+    const SimulatedHumanDemo bare(task, hands_only);
+    EXPECT_EQ(CountLabel(bare.Frame(bare.truth().frame_interaction).rgbd.label, kLabelPerson), 0);
+  }
+}
+
+// The simulated Mask R-CNN mask: close to the person's pixels but not equal (the box noise and
+// the 28 x 28 mask head), empty where the person is not in the picture, missed at its rate.
+TEST(SimHuman, PersonMaskFollowsThePersonWithMaskRcnnsCoarseness) {
+  const Task task = WithSmallCamera(LoadTask("drawer_a"), 320);
+  const SimulatedHumanDemo demo(task);
+  std::vector<double> iou;
+  int empty_with_person = 0, frames_with_person = 0;
+  for (int i = 0; i < demo.num_frames(); i += 3) {
+    const HumanDemoFrame f = demo.Frame(i);
+    ASSERT_EQ(f.person_mask.type(), CV_8UC1);
+    ASSERT_EQ(f.person_mask.size(), f.rgbd.label.size());
+    const cv::Mat truth = PersonPixels(f.rgbd.label);
+    const int n_truth = cv::countNonZero(truth);
+    if (n_truth == 0) {
+      EXPECT_EQ(cv::countNonZero(f.person_mask), 0) << i;
+      continue;
+    }
+    if (n_truth < 500) continue;  // a sliver at the edge of the picture
+    ++frames_with_person;
+    if (cv::countNonZero(f.person_mask) == 0) {
+      ++empty_with_person;
+      continue;
+    }
+    iou.push_back(static_cast<double>(cv::countNonZero(truth & f.person_mask)) /
+                  cv::countNonZero(truth | f.person_mask));
+  }
+  ASSERT_GT(frames_with_person, 30);
+  // Missed at 2 %: within 4 binomial standard deviations.
+  EXPECT_LE(static_cast<double>(empty_with_person) / frames_with_person,
+            0.02 + Binomial4Sigma(0.02, frames_with_person));
+  std::sort(iou.begin(), iou.end());
+  const double median = iou[iou.size() / 2];
+  // A coarse mask: most of the person, with a few pixels of boundary wrong; never exact.
+  EXPECT_GT(median, 0.75);
+  EXPECT_LT(median, 0.99);
+  SimHumanOptions off;
+  off.segmenter.enabled = false;
+  EXPECT_TRUE(SimulatedHumanDemo(task, off).Frame(demo.truth().frame_interaction).person_mask.empty());
 }
 
 TEST(SimHuman, UnwritableFolderIsAnErrorNamingIt) {

@@ -12,6 +12,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <stdexcept>
 
@@ -58,6 +59,8 @@ enum : std::uint64_t {
   kStreamCalibration,    // the calibration error of calibration.yaml
   kStreamCamera,         // per frame: the D415's noise
   kStreamDetectorFrame,  // per frame: the detector's noise
+  kStreamPerson,         // the person's build and clothes (per demonstration)
+  kStreamSegmenterFrame, // per frame: the person segmentation's noise
 };
 
 // --- Minimum-jerk profiles (Flash and Hogan 1985). ---
@@ -245,7 +248,34 @@ struct BodyState {
   Pose X_WH = Pose::Identity();
   Pose X_WH_other = Pose::Identity();
   double q = 0.0;
+  // Where the person is, from where they stand for the action (walking in or out; else zero).
+  Vector3d offset_W = Vector3d::Zero();
 };
+
+// The person's build and clothes: proportions of the stature H (Drillis and Contini 1966, as
+// tabulated in Winter, Biomechanics and Motor Control of Human Movement, fig. 4.1): shoulder
+// 0.818 H, hip joint 0.530 H, chin 0.870 H (the head 0.130 H).
+struct PersonModel {
+  double stature_m = 1.7;
+  double hip_height_m = 0.9;
+  cv::Vec3b shirt_bgr{120, 60, 40}, trousers_bgr{60, 50, 40};
+};
+
+// A cylinder of `radius` from a to b.
+RenderShape Limb(const Vector3d& a, const Vector3d& b, double radius, std::uint16_t label,
+                    const cv::Vec3b& colour) {
+  RenderShape r;
+  r.shape.kind = CollisionShape::Kind::kCylinder;
+  const Vector3d d = b - a;
+  r.shape.size = Vector3d(radius, std::max(d.norm(), 1e-3), 0.0);
+  r.X_WL.translation() = 0.5 * (a + b);
+  r.X_WL.linear() = Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(),
+                                                       d.norm() > 1e-9 ? d : Vector3d::UnitZ())
+                        .toRotationMatrix();
+  r.label = label;
+  r.colour_bgr = colour;
+  return r;
+}
 
 // Per frame, precomputed.
 struct FrameState {
@@ -281,6 +311,24 @@ bool SimDetectorOptions::IsValid(std::string* why) const {
   return true;
 }
 
+bool SimSegmenterOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& r) {
+    if (why != nullptr) *why = r;
+    return false;
+  };
+  if (mask_resolution < 2 || mask_resolution > 1024) {
+    return fail("segmenter.mask_resolution must be in 2..1024");
+  }
+  if (!(box_noise_fraction >= 0.0 && box_noise_fraction <= 0.5)) {
+    return fail("segmenter.box_noise_fraction must be in [0, 0.5]");
+  }
+  if (!(miss_probability >= 0.0 && miss_probability <= 1.0)) {
+    return fail("segmenter.miss_probability must be in [0, 1]");
+  }
+  if (min_pixels < 0) return fail("segmenter.min_pixels must be >= 0");
+  return true;
+}
+
 bool SimHumanOptions::IsValid(std::string* why) const {
   auto fail = [why](const std::string& r) {
     if (why != nullptr) *why = r;
@@ -293,6 +341,7 @@ bool SimHumanOptions::IsValid(std::string* why) const {
     return fail("duration_s must be in (0, 3600]");
   }
   if (!detector.IsValid(why)) return false;
+  if (!segmenter.IsValid(why)) return false;
   if (!(calibration_error_m >= 0.0 && calibration_error_m <= 0.5)) {
     return fail("calibration_error_m must be in [0, 0.5]");
   }
@@ -331,9 +380,13 @@ struct SimulatedHumanDemo::Plan {
 
   // The hand and the person.
   HandModel hand_model;
+  PersonModel person;
   double lat_sign = 1.0;          // +1: the right hand, on the person's right
   Vector3d right_W;               // the person's right (horizontal)
+  Vector3d facing_W;              // where the person faces (horizontal, towards the front)
+  Vector3d medial_W;              // from the demonstrating shoulder towards the other
   Vector3d shoulder_W;            // the demonstrating arm's shoulder while standing
+  Vector3d shoulder_other_W;
   Vector3d rest_W, rest_other_W;  // grasp centres of the hands hanging at the sides
   Matrix3d R_rest, R_rest_other;
   Vector3d walk_W;  // where the person is at the start and end, from the standing place
@@ -408,6 +461,7 @@ struct SimulatedHumanDemo::Plan {
   BodyState BodyAt(double time) const {
     BodyState s;
     const Vector3d w = WalkOffset(time);
+    s.offset_W = w;
     s.X_WH_other.linear() = R_rest_other;
     s.X_WH_other.translation() = rest_other_W + w;
     s.q = ObjectAt(time);
@@ -442,11 +496,71 @@ struct SimulatedHumanDemo::Plan {
                         other ? kLabelOtherForearmInternal : kLabelForearmInternal, forearm}};
   }
 
+  // The person's body (not the hands and forearms): torso, neck, head, legs, upper arms from the
+  // shoulders to the elbows (the forearms' ends), labelled kLabelPerson.
+  std::vector<RenderShape> PersonShapes(const BodyState& b) const {
+    const PersonModel& m = person;
+    const double H = m.stature_m, shoulder_z = shoulder_W.z();
+    const double s = hand_model.forearm.size.x() / 0.032;  // the hands' scale
+    const Vector3d w = b.offset_W;
+    Vector3d mid = 0.5 * (shoulder_W + shoulder_other_W) + w;
+    mid.z() = 0.0;
+    const cv::Vec3b skin{125, 155, 210}, hair{40, 45, 55};
+    std::vector<RenderShape> out;
+    // Torso: chest depth 0.13 H, 32 cm wide (the shoulders 38 cm apart, less the upper arms),
+    // from the hip joints to 3 cm above the shoulders.
+    {
+      RenderShape t;
+      t.shape.kind = CollisionShape::Kind::kBox;
+      const double z0 = m.hip_height_m, z1 = shoulder_z + 0.03;
+      t.shape.size = Vector3d(0.13 * H, 0.32, z1 - z0);
+      t.X_WL.linear().col(0) = facing_W;
+      t.X_WL.linear().col(1) = kUp_W.cross(facing_W);
+      t.X_WL.linear().col(2) = kUp_W;
+      t.X_WL.translation() = mid + 0.5 * (z0 + z1) * kUp_W;
+      t.label = kLabelPerson;
+      t.colour_bgr = m.shirt_bgr;
+      out.push_back(t);
+    }
+    const double chin_z = 0.870 * H;
+    out.push_back(Limb(mid + (shoulder_z - 0.02) * kUp_W, mid + (chin_z + 0.03) * kUp_W, 0.055,
+                          kLabelPerson, skin));
+    {
+      RenderShape head;
+      head.shape.kind = CollisionShape::Kind::kSphere;
+      head.shape.size = Vector3d(0.5 * 0.130 * H * 0.85, 0.0, 0.0);
+      head.X_WL.translation() = mid + (H - 0.5 * 0.130 * H) * kUp_W;
+      head.label = kLabelPerson;
+      head.colour_bgr = hair;
+      out.push_back(head);
+    }
+    // Legs: hip joints 9 cm either side of the midline, down to the floor.
+    for (const double side : {-1.0, 1.0}) {
+      const Vector3d hip = mid + 0.09 * side * medial_W + m.hip_height_m * kUp_W;
+      out.push_back(Limb(hip, Vector3d(hip.x(), hip.y(), 0.01), 0.065, kLabelPerson,
+                            m.trousers_bgr));
+    }
+    // Upper arms: from each shoulder to its forearm's end.
+    const Vector3d elbow_H(-s * 0.075 - 0.24, 0.0, 0.0);
+    out.push_back(Limb(shoulder_W + w, b.X_WH * elbow_H, 0.045 * s, kLabelPerson, m.shirt_bgr));
+    if (options.detector.other_hand) {
+      out.push_back(Limb(shoulder_other_W + w, b.X_WH_other * elbow_H, 0.045 * s, kLabelPerson,
+                            m.shirt_bgr));
+    }
+    return out;
+  }
+
   // Whether any part of a hand may be in the image: the bounding corners of its shapes, in front
   // of the camera, overlap the image's extent in normalized coordinates (conservative: a shape
   // cut by the near plane counts as in view).
   bool MayBeInView(const Pose& X_WH) const {
-    for (const CollisionShape* s : {&hand_model.fist, &hand_model.forearm}) {
+    return AnyMayBeInView({RenderShape{hand_model.fist, X_WH}, RenderShape{hand_model.forearm, X_WH}});
+  }
+
+  bool AnyMayBeInView(const std::vector<RenderShape>& shapes) const {
+    for (const RenderShape& r : shapes) {
+      const CollisionShape* s = &r.shape;
+      const Pose& X_WH = r.X_WL;
       int in_front = 0;
       double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
       for (const Vector3d& c_H : Corners_L(*s)) {
@@ -493,6 +607,9 @@ struct SimulatedHumanDemo::Plan {
     if (options.detector.other_hand) {
       for (const RenderShape& s : HandShapes(f.body.X_WH_other, true)) shapes.push_back(s);
     }
+    if (options.body) {
+      for (const RenderShape& s : PersonShapes(f.body)) shapes.push_back(s);
+    }
     RgbdOptions render = options.camera;
     render.seed = StreamSeed(stream_seed ^ SplitMix(options.camera.seed), kStreamCamera,
                              static_cast<std::uint64_t>(frame));
@@ -500,7 +617,41 @@ struct SimulatedHumanDemo::Plan {
   }
 
   std::string Detect(int frame, const Observation* seen) const;
+  cv::Mat SegmentPerson(int frame, const cv::Mat& person) const;
 };
+
+// The simulated Mask R-CNN person mask from the person's true pixels (CV_8UC1, 255).
+cv::Mat SimulatedHumanDemo::Plan::SegmentPerson(int frame, const cv::Mat& person) const {
+  const SimSegmenterOptions& o = options.segmenter;
+  std::mt19937_64 rng(
+      StreamSeed(stream_seed, kStreamSegmenterFrame, static_cast<std::uint64_t>(frame)));
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  std::normal_distribution<double> N(0.0, 1.0);
+  const double miss = U(rng);
+  std::array<double, 4> n{};
+  for (double& x : n) x = N(rng);
+  cv::Mat out = cv::Mat::zeros(person.size(), CV_8UC1);
+  if (cv::countNonZero(person) < o.min_pixels || miss < o.miss_probability) return out;
+  const cv::Rect truth = cv::boundingRect(person);
+  const double w = truth.width, h = truth.height;
+  const double x0 = truth.x + o.box_noise_fraction * w * n[0];
+  const double y0 = truth.y + o.box_noise_fraction * h * n[1];
+  const double x1 = truth.x + w + o.box_noise_fraction * w * n[2];
+  const double y1 = truth.y + h + o.box_noise_fraction * h * n[3];
+  const int u0 = std::clamp(static_cast<int>(std::lround(std::min(x0, x1))), 0, person.cols - 1);
+  const int v0 = std::clamp(static_cast<int>(std::lround(std::min(y0, y1))), 0, person.rows - 1);
+  const int u1 = std::clamp(static_cast<int>(std::lround(std::max(x0, x1))), u0 + 1, person.cols);
+  const int v1 = std::clamp(static_cast<int>(std::lround(std::max(y0, y1))), v0 + 1, person.rows);
+  const cv::Rect box(u0, v0, u1 - u0, v1 - v0);
+  // The RoI's soft mask at the head's resolution, back at the box's size, thresholded at 0.5.
+  cv::Mat roi, coarse, back;
+  person(box).convertTo(roi, CV_32F, 1.0 / 255.0);
+  cv::resize(roi, coarse, cv::Size(o.mask_resolution, o.mask_resolution), 0, 0, cv::INTER_AREA);
+  cv::resize(coarse, back, box.size(), 0, 0, cv::INTER_LINEAR);
+  cv::Mat keep = back > 0.5;
+  keep.copyTo(out(box));
+  return out;
+}
 
 // One detections.jsonl line. `seen` is null for a frame not rendered (no hand in view): every
 // random draw is made either way, so the line does not depend on whether the frame was rendered.
@@ -803,6 +954,22 @@ SimulatedHumanDemo::SimulatedHumanDemo(const Task& task, const SimHumanOptions& 
   p.R_rest.col(1) = medial;
   p.R_rest.col(2) = (-kUp_W).cross(medial);
   const Vector3d shoulder_other = p.shoulder_W + 0.38 * medial;
+  p.shoulder_other_W = shoulder_other;
+  p.medial_W = medial;
+  p.facing_W = -n_h;
+  {
+    // The build from the shoulder height; clothes from a few common colours (an assumption).
+    std::mt19937_64 build(StreamSeed(p.stream_seed, kStreamPerson, 0));
+    p.person.stature_m = shoulder_height_m / 0.818;
+    p.person.hip_height_m = 0.530 * p.person.stature_m;
+    static const cv::Vec3b kShirts[] = {{150, 90, 40},  {60, 60, 160},  {70, 120, 60},
+                                        {200, 200, 200}, {50, 50, 50},  {40, 130, 190},
+                                        {120, 80, 110},  {170, 150, 120}};
+    static const cv::Vec3b kTrousers[] = {{90, 60, 40}, {40, 40, 40}, {110, 120, 130},
+                                          {70, 100, 120}, {60, 80, 60}};
+    p.person.shirt_bgr = kShirts[std::uniform_int_distribution<int>(0, 7)(build)];
+    p.person.trousers_bgr = kTrousers[std::uniform_int_distribution<int>(0, 4)(build)];
+  }
   p.rest_other_W = shoulder_other + 0.05 * medial - 0.64 * kUp_W;
   p.R_rest_other.col(0) = -kUp_W;
   p.R_rest_other.col(1) = -medial;
@@ -840,7 +1007,12 @@ SimulatedHumanDemo::SimulatedHumanDemo(const Task& task, const SimHumanOptions& 
         Pose X_act(p.R_rest), X_other(p.R_rest_other);
         X_act.translation() = p.rest_W + d * dir;
         X_other.translation() = p.rest_other_W + d * dir;
-        if (!p.MayBeInView(X_act) && !(options.detector.other_hand && p.MayBeInView(X_other))) {
+        BodyState away;
+        away.X_WH = X_act;
+        away.X_WH_other = X_other;
+        away.offset_W = d * dir;
+        if (!p.MayBeInView(X_act) && !(options.detector.other_hand && p.MayBeInView(X_other)) &&
+            !(options.body && p.AnyMayBeInView(p.PersonShapes(away)))) {
           best = d;
           p.walk_W = d * dir;
         }
@@ -997,24 +1169,33 @@ HumanDemoFrame SimulatedHumanDemo::Frame(int frame, bool render_out_of_view) con
   }
   out.rgbd = p.Render(frame);
   Observation seen;
+  cv::Mat person = cv::Mat::zeros(out.rgbd.label.size(), CV_8UC1);
   for (int v = 0; v < out.rgbd.label.rows; ++v) {
     auto* row = out.rgbd.label.ptr<std::uint16_t>(v);
+    auto* who = person.ptr<std::uint8_t>(v);
     for (int u = 0; u < out.rgbd.label.cols; ++u) {
       switch (row[u]) {
         case kLabelHand:
           seen.hand[0].Add(u, v);
+          who[u] = 255;
           break;
         case kLabelOtherHand:
           seen.hand[1].Add(u, v);
+          who[u] = 255;
           break;
         case kLabelObject:
           seen.object.Add(u, v);
           break;
         case kLabelForearmInternal:
           row[u] = kLabelHand;
+          who[u] = 255;
           break;
         case kLabelOtherForearmInternal:
           row[u] = kLabelOtherHand;
+          who[u] = 255;
+          break;
+        case kLabelPerson:
+          who[u] = 255;
           break;
         default:
           break;
@@ -1022,6 +1203,7 @@ HumanDemoFrame SimulatedHumanDemo::Frame(int frame, bool render_out_of_view) con
     }
   }
   out.detections_line = p.Detect(frame, &seen);
+  if (p.options.segmenter.enabled) out.person_mask = p.SegmentPerson(frame, person);
   return out;
 }
 
@@ -1110,7 +1292,8 @@ HumanDemoTruth WriteSimHumanDemo(const Task& task, const SimHumanOptions& option
                                  const std::filesystem::path& dir,
                                  const std::function<void(int, int)>& progress) {
   const SimulatedHumanDemo demo(task, options);
-  for (const char* sub : {"frames", "depth", "labels"}) {
+  for (const char* sub : {"frames", "depth", "labels", "masks"}) {
+    if (std::string(sub) == "masks" && !options.segmenter.enabled) continue;
     std::error_code ec;
     std::filesystem::create_directories(dir / sub, ec);
     if (ec)
@@ -1126,6 +1309,7 @@ HumanDemoTruth WriteSimHumanDemo(const Task& task, const SimHumanOptions& option
     WritePng(dir / "frames" / name, f.rgbd.colour_bgr);
     WritePng(dir / "depth" / name, f.rgbd.depth_mm);
     WritePng(dir / "labels" / name, f.rgbd.label);
+    if (!f.person_mask.empty()) WritePng(dir / "masks" / name, f.person_mask);
     lines += f.detections_line + "\n";
     if (progress) progress(i + 1, n);
   }

@@ -120,11 +120,14 @@ struct WhirlTask {
   calibration::Pose X_BC = calibration::Pose::Identity();
 };
 
-/// The human video for Φ: frames (any size) scaled to `size`; when `agent_agnostic`, the hands'
-/// boxes of `detections` (same frame indices; scaled) masked and inpainted.
+/// The human video for Φ: frames (any size) scaled to `size`; when `agent_agnostic`, the person
+/// masked and inpainted: the hands' boxes of `detections` (HumanMask; same frame indices,
+/// scaled) and, where given, the person segmentation's masks (PersonMask; same frame indices,
+/// any size; an empty Mat or a missing entry: the boxes alone).
 std::vector<cv::Mat> MakeHumanVideo(const std::vector<cv::Mat>& frames,
                                     const std::vector<DetectionFrame>& detections,
-                                    cv::Size size, bool agent_agnostic);
+                                    cv::Size size, bool agent_agnostic,
+                                    const std::vector<cv::Mat>& person_masks = {});
 
 /// The robot's video for Φ: its frames, with the robot masked (RobotMask at each frame's joint
 /// readings through the task's camera and X_BC) and inpainted when `agent_agnostic`.

@@ -32,6 +32,25 @@
 
 namespace whirl::twin {
 
+/// The simulated person segmentation (the paper's human masks: an instance segmentation model,
+/// Detectron2's Mask R-CNN, He et al. 2017): per frame, the person's pixels (body, arms, hands)
+/// through a detector box with the box noise below and Mask R-CNN's RoI mask head, which
+/// predicts a `mask_resolution`² soft mask inside the box that is scaled back to the box and
+/// thresholded at 0.5 (coarse boundaries, thin parts lost or thickened). Sources of each default:
+/// docs/simulated-kitchen.md, "The person's mask".
+struct SimSegmenterOptions {
+  /// Write a mask per frame (HumanDemoFrame::person_mask, masks/%06d.png).
+  bool enabled = true;
+  int mask_resolution = 28;
+  double box_noise_fraction = 0.05;
+  /// The person is missed (an empty mask) with this probability per frame, and always when
+  /// fewer than `min_pixels` of them are visible.
+  double miss_probability = 0.02;
+  int min_pixels = 50;
+
+  bool IsValid(std::string* why) const;
+};
+
 /// The simulated 100DOH detector and FrankMocap (sources of each default:
 /// docs/simulated-kitchen.md, "Human demonstrations").
 struct SimDetectorOptions {
@@ -71,6 +90,10 @@ struct SimHumanOptions {
   /// about 6-9 s of it, the person is out of the picture before and after.
   std::optional<double> duration_s;
   SimDetectorOptions detector;
+  /// Render the person's body (torso, neck, head, legs, upper arms; kLabelPerson) and not only
+  /// the hands on their forearms. Off: two hands on forearms in the air, as before 2026-12-17.
+  bool body = true;
+  SimSegmenterOptions segmenter;
   /// The calibration.yaml written beside the video is the true X_BC moved by an error drawn from
   /// N(0, sigma) per axis: whirl's calibration accuracy (docs/calibration.md: 1.4-2.4 mm and
   /// 0.05 deg median). Zero writes the truth.
@@ -129,6 +152,9 @@ struct HumanDemoFrame {
   RgbdFrame rgbd;
   /// The detections.jsonl line for this frame (one JSON object, no newline).
   std::string detections_line;
+  /// The simulated segmentation's person mask (CV_8UC1, 255 on the person), empty when the
+  /// frame is not rendered or the segmenter is off.
+  cv::Mat person_mask;
 };
 
 class SimulatedHumanDemo {
@@ -158,7 +184,8 @@ class SimulatedHumanDemo {
 };
 
 /// Writes a demonstration into `dir`: frames/%06d.png (colour), depth/%06d.png (uint16 mm),
-/// labels/%06d.png (uint16 body labels, the kLabel* of sim_view.h), detections.jsonl, camera.yaml,
+/// labels/%06d.png (uint16 body labels, the kLabel* of sim_view.h), masks/%06d.png (the simulated
+/// segmentation's person mask, 8-bit, 255 on the person; when the segmenter is on), detections.jsonl, camera.yaml,
 /// calibration.yaml (X_BC with the calibration error; X_MT identity, stddev from the options),
 /// ground_truth.yaml (the HumanDemoTruth without per-frame arrays) and ground_truth_track.csv
 /// (per frame). Every frame is rendered. Calls `progress(done, total)` per frame when given.

@@ -32,6 +32,8 @@ inline constexpr std::uint16_t kLabelFloor = 4;
 inline constexpr std::uint16_t kLabelObject = 5;  // the task's moving part and its handle
 inline constexpr std::uint16_t kLabelHand = 6;    // the demonstrating hand and its forearm
 inline constexpr std::uint16_t kLabelOtherHand = 7;
+/// The demonstrator's body: torso, neck, head, legs and upper arms (sim_human.h).
+inline constexpr std::uint16_t kLabelPerson = 8;
 
 /// The floor every simulated view stands on: an 8 × 8 m box 2 cm thick, its top at z = 0 of W,
 /// grey, labelled kLabelFloor.
