@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -522,6 +523,40 @@ TEST(SimHuman, ThePersonIsInThePictureWithTheirHandsAndOnlyThen) {
   }
 }
 
+// The body hides the hand at times (an upper arm or the torso between the camera and the fist:
+// dishwasher_b's in 13 of 44 contact frames), but every shipped camera sees the hand holding the
+// handle in most of the contact. Printed: the same count without the body (the same draws; for
+// doors and drawers the person walks in from nearer, so the frames fall at other phases).
+TEST(SimHuman, TheHandAtTheHandleIsSeenPastTheBody) {
+  for (const Task& full : LoadTasks(TasksDir())) {
+    SCOPED_TRACE(full.name);
+    const Task task = WithSmallCamera(full, 320);
+    SimHumanOptions bare_options;
+    bare_options.body = false;
+    const SimulatedHumanDemo demo(task), bare(task, bare_options);
+    const HumanDemoTruth& t = demo.truth();
+    int frames = 0, found_with = 0, found_without = 0;
+    double shift_sum = 0.0;
+    for (int i = t.frame_interaction; i <= t.frame_end; i += 2) {
+      ++frames;
+      const auto hands_with = Parse(demo.Frame(i, false).detections_line)["hands"];
+      const auto hands_without = Parse(bare.Frame(i, false).detections_line)["hands"];
+      found_with += !hands_with.empty();
+      found_without += !hands_without.empty();
+      if (!hands_with.empty() && !hands_without.empty()) {
+        const auto& a = hands_with[0]["bbox"];
+        const auto& b = hands_without[0]["bbox"];
+        shift_sum += std::hypot(a[0].get<double>() + a[2].get<double>() - b[0].get<double>() - b[2].get<double>(),
+                                a[1].get<double>() + a[3].get<double>() - b[1].get<double>() - b[3].get<double>()) / 2;
+      }
+    }
+    std::cout << full.name << ": hand found in " << found_with << " of " << frames
+              << " contact frames with the body, " << found_without << " without; mean box shift "
+              << shift_sum / std::max(1, std::min(found_with, found_without)) << " px\n";
+    EXPECT_GE(found_with, 0.6 * frames);
+  }
+}
+
 // The simulated Mask R-CNN mask: close to the person's pixels but not equal (the box noise and
 // the 28 x 28 mask head), empty where the person is not in the picture, missed at its rate.
 TEST(SimHuman, PersonMaskFollowsThePersonWithMaskRcnnsCoarseness) {
@@ -554,6 +589,8 @@ TEST(SimHuman, PersonMaskFollowsThePersonWithMaskRcnnsCoarseness) {
             0.02 + Binomial4Sigma(0.02, frames_with_person));
   std::sort(iou.begin(), iou.end());
   const double median = iou[iou.size() / 2];
+  std::cout << "person mask IoU: median " << median << ", 10th percentile " << iou[iou.size() / 10]
+            << " over " << iou.size() << " frames; missed " << empty_with_person << "\n";
   // A coarse mask: most of the person, with a few pixels of boundary wrong; never exact.
   EXPECT_GT(median, 0.75);
   EXPECT_LT(median, 0.99);
