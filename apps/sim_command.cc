@@ -110,7 +110,7 @@ void AddSimCommands(CLI::App& app, int* exit_code) {
   // ---- sim human ----
   {
     CLI::App* cmd = sim->add_subcommand(
-        "human", "Simulate a human demonstration of a task: video, depth, detections.jsonl, camera, calibration, truth");
+        "human", "Simulate a human demonstration of a task: video, depth, labels, person masks, detections.jsonl, camera, calibration, truth");
     auto task = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
     auto seed = std::make_shared<std::uint64_t>(0);
