@@ -19,6 +19,7 @@ PriorTrial RunPriorTrial(const twin::Task& task, const twin::RobotModel& robot,
   trial.seed = seed;
   twin::SimHumanOptions human = options.human;
   human.seed = seed;
+  human.segmenter.enabled = false;  // the prior reads no person mask (its own random stream)
   const twin::SimulatedHumanDemo demo(task, human);
   trial.truth = demo.truth();
 

@@ -151,6 +151,8 @@ Matrix3d Slerp(const Matrix3d& R0, const Matrix3d& R1, double s) {
 // palm normal along y (towards what the palm holds), knuckle line along z.
 struct HandModel {
   CollisionShape fist, forearm;
+  double scale = 1.0;                       // breadth / 8.5 cm
+  Vector3d elbow_H = Vector3d::Zero();      // the forearm's far end, where the upper arm starts
 };
 
 HandModel MakeHandModel(double breadth_m) {
@@ -164,6 +166,8 @@ HandModel MakeHandModel(double breadth_m) {
   m.forearm.size = Vector3d(s * 0.032, 0.25, 0.0);
   m.forearm.X_LS.linear() = Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitY()).toRotationMatrix();
   m.forearm.X_LS.translation() = Vector3d(-s * 0.075 - 0.125 + 0.01, 0.0, 0.0);
+  m.scale = s;
+  m.elbow_H = m.forearm.X_LS.translation() - Vector3d(0.5 * m.forearm.size.y(), 0.0, 0.0);
   return m;
 }
 
@@ -263,7 +267,7 @@ struct PersonModel {
 
 // A cylinder of `radius` from a to b.
 RenderShape Limb(const Vector3d& a, const Vector3d& b, double radius, std::uint16_t label,
-                    const cv::Vec3b& colour) {
+                 const cv::Vec3b& colour) {
   RenderShape r;
   r.shape.kind = CollisionShape::Kind::kCylinder;
   const Vector3d d = b - a;
@@ -275,6 +279,22 @@ RenderShape Limb(const Vector3d& a, const Vector3d& b, double radius, std::uint1
   r.label = label;
   r.colour_bgr = colour;
   return r;
+}
+
+// A detector's box [x1, y1, x2, y2] (px, pixel centres at integers) with each edge moved by
+// fraction × the box's width (x) or height (y) × n[i], ordered and clipped to a W × H image.
+std::array<double, 4> NoisyBox(const std::array<double, 4>& b, const std::array<double, 4>& n,
+                               double fraction, int W, int H) {
+  const double w = b[2] - b[0], h = b[3] - b[1];
+  std::array<double, 4> o = {b[0] + fraction * w * n[0], b[1] + fraction * h * n[1],
+                             b[2] + fraction * w * n[2], b[3] + fraction * h * n[3]};
+  if (o[2] < o[0]) std::swap(o[0], o[2]);
+  if (o[3] < o[1]) std::swap(o[1], o[3]);
+  o[0] = std::clamp(o[0], -0.5, W - 0.5);
+  o[2] = std::clamp(o[2], -0.5, W - 0.5);
+  o[1] = std::clamp(o[1], -0.5, H - 0.5);
+  o[3] = std::clamp(o[3], -0.5, H - 0.5);
+  return o;
 }
 
 // Per frame, precomputed.
@@ -501,7 +521,7 @@ struct SimulatedHumanDemo::Plan {
   std::vector<RenderShape> PersonShapes(const BodyState& b) const {
     const PersonModel& m = person;
     const double H = m.stature_m, shoulder_z = shoulder_W.z();
-    const double s = hand_model.forearm.size.x() / 0.032;  // the hands' scale
+    const double s = hand_model.scale;
     const Vector3d w = b.offset_W;
     Vector3d mid = 0.5 * (shoulder_W + shoulder_other_W) + w;
     mid.z() = 0.0;
@@ -524,7 +544,7 @@ struct SimulatedHumanDemo::Plan {
     }
     const double chin_z = 0.870 * H;
     out.push_back(Limb(mid + (shoulder_z - 0.02) * kUp_W, mid + (chin_z + 0.03) * kUp_W, 0.055,
-                          kLabelPerson, skin));
+                       kLabelPerson, skin));
     {
       RenderShape head;
       head.shape.kind = CollisionShape::Kind::kSphere;
@@ -538,14 +558,14 @@ struct SimulatedHumanDemo::Plan {
     for (const double side : {-1.0, 1.0}) {
       const Vector3d hip = mid + 0.09 * side * medial_W + m.hip_height_m * kUp_W;
       out.push_back(Limb(hip, Vector3d(hip.x(), hip.y(), 0.01), 0.065, kLabelPerson,
-                            m.trousers_bgr));
+                         m.trousers_bgr));
     }
     // Upper arms: from each shoulder to its forearm's end.
-    const Vector3d elbow_H(-s * 0.075 - 0.24, 0.0, 0.0);
+    const Vector3d& elbow_H = hand_model.elbow_H;
     out.push_back(Limb(shoulder_W + w, b.X_WH * elbow_H, 0.045 * s, kLabelPerson, m.shirt_bgr));
     if (options.detector.other_hand) {
       out.push_back(Limb(shoulder_other_W + w, b.X_WH_other * elbow_H, 0.045 * s, kLabelPerson,
-                            m.shirt_bgr));
+                         m.shirt_bgr));
     }
     return out;
   }
@@ -632,16 +652,15 @@ cv::Mat SimulatedHumanDemo::Plan::SegmentPerson(int frame, const cv::Mat& person
   for (double& x : n) x = N(rng);
   cv::Mat out = cv::Mat::zeros(person.size(), CV_8UC1);
   if (cv::countNonZero(person) < o.min_pixels || miss < o.miss_probability) return out;
+  // The box in the detector's convention (pixel edges at ±0.5), then as whole pixels.
   const cv::Rect truth = cv::boundingRect(person);
-  const double w = truth.width, h = truth.height;
-  const double x0 = truth.x + o.box_noise_fraction * w * n[0];
-  const double y0 = truth.y + o.box_noise_fraction * h * n[1];
-  const double x1 = truth.x + w + o.box_noise_fraction * w * n[2];
-  const double y1 = truth.y + h + o.box_noise_fraction * h * n[3];
-  const int u0 = std::clamp(static_cast<int>(std::lround(std::min(x0, x1))), 0, person.cols - 1);
-  const int v0 = std::clamp(static_cast<int>(std::lround(std::min(y0, y1))), 0, person.rows - 1);
-  const int u1 = std::clamp(static_cast<int>(std::lround(std::max(x0, x1))), u0 + 1, person.cols);
-  const int v1 = std::clamp(static_cast<int>(std::lround(std::max(y0, y1))), v0 + 1, person.rows);
+  const std::array<double, 4> b = NoisyBox(
+      {truth.x - 0.5, truth.y - 0.5, truth.x + truth.width - 0.5, truth.y + truth.height - 0.5}, n,
+      o.box_noise_fraction, person.cols, person.rows);
+  const int u0 = std::clamp(static_cast<int>(std::lround(b[0] + 0.5)), 0, person.cols - 1);
+  const int v0 = std::clamp(static_cast<int>(std::lround(b[1] + 0.5)), 0, person.rows - 1);
+  const int u1 = std::clamp(static_cast<int>(std::lround(b[2] + 0.5)), u0 + 1, person.cols);
+  const int v1 = std::clamp(static_cast<int>(std::lround(b[3] + 0.5)), v0 + 1, person.rows);
   const cv::Rect box(u0, v0, u1 - u0, v1 - v0);
   // The RoI's soft mask at the head's resolution, back at the box's size, thresholded at 0.5.
   cv::Mat roi, coarse, back;
@@ -664,16 +683,7 @@ std::string SimulatedHumanDemo::Plan::Detect(int frame, const Observation* seen)
   std::normal_distribution<double> N(0.0, 1.0);
   const int W = task.camera.width_px, H = task.camera.height_px;
   auto noisy_box = [&](const std::array<double, 4>& b, const std::array<double, 4>& n) {
-    const double w = b[2] - b[0], h = b[3] - b[1];
-    std::array<double, 4> o = {
-        b[0] + d.box_noise_fraction * w * n[0], b[1] + d.box_noise_fraction * h * n[1],
-        b[2] + d.box_noise_fraction * w * n[2], b[3] + d.box_noise_fraction * h * n[3]};
-    if (o[2] < o[0]) std::swap(o[0], o[2]);
-    if (o[3] < o[1]) std::swap(o[1], o[3]);
-    o[0] = std::clamp(o[0], -0.5, W - 0.5);
-    o[2] = std::clamp(o[2], -0.5, W - 0.5);
-    o[1] = std::clamp(o[1], -0.5, H - 0.5);
-    o[3] = std::clamp(o[3], -0.5, H - 0.5);
+    std::array<double, 4> o = NoisyBox(b, n, d.box_noise_fraction, W, H);
     for (double& x : o) x = Round(x, 2);
     return o;
   };
@@ -1169,33 +1179,24 @@ HumanDemoFrame SimulatedHumanDemo::Frame(int frame, bool render_out_of_view) con
   }
   out.rgbd = p.Render(frame);
   Observation seen;
-  cv::Mat person = cv::Mat::zeros(out.rgbd.label.size(), CV_8UC1);
   for (int v = 0; v < out.rgbd.label.rows; ++v) {
     auto* row = out.rgbd.label.ptr<std::uint16_t>(v);
-    auto* who = person.ptr<std::uint8_t>(v);
     for (int u = 0; u < out.rgbd.label.cols; ++u) {
       switch (row[u]) {
         case kLabelHand:
           seen.hand[0].Add(u, v);
-          who[u] = 255;
           break;
         case kLabelOtherHand:
           seen.hand[1].Add(u, v);
-          who[u] = 255;
           break;
         case kLabelObject:
           seen.object.Add(u, v);
           break;
         case kLabelForearmInternal:
           row[u] = kLabelHand;
-          who[u] = 255;
           break;
         case kLabelOtherForearmInternal:
           row[u] = kLabelOtherHand;
-          who[u] = 255;
-          break;
-        case kLabelPerson:
-          who[u] = 255;
           break;
         default:
           break;
@@ -1203,7 +1204,12 @@ HumanDemoFrame SimulatedHumanDemo::Frame(int frame, bool render_out_of_view) con
     }
   }
   out.detections_line = p.Detect(frame, &seen);
-  if (p.options.segmenter.enabled) out.person_mask = p.SegmentPerson(frame, person);
+  if (p.options.segmenter.enabled) {
+    // The person's true pixels: the body and both hands on their forearms.
+    const cv::Mat& l = out.rgbd.label;
+    out.person_mask =
+        p.SegmentPerson(frame, (l == kLabelHand) | (l == kLabelOtherHand) | (l == kLabelPerson));
+  }
   return out;
 }
 
@@ -1292,8 +1298,9 @@ HumanDemoTruth WriteSimHumanDemo(const Task& task, const SimHumanOptions& option
                                  const std::filesystem::path& dir,
                                  const std::function<void(int, int)>& progress) {
   const SimulatedHumanDemo demo(task, options);
-  for (const char* sub : {"frames", "depth", "labels", "masks"}) {
-    if (std::string(sub) == "masks" && !options.segmenter.enabled) continue;
+  std::vector<std::string> subs = {"frames", "depth", "labels"};
+  if (options.segmenter.enabled) subs.push_back("masks");
+  for (const std::string& sub : subs) {
     std::error_code ec;
     std::filesystem::create_directories(dir / sub, ec);
     if (ec)

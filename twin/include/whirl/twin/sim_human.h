@@ -1,12 +1,13 @@
 #pragma once
 /// @file A simulated human demonstration of a task (docs/simulated-kitchen.md, "Human
-/// demonstrations"): a person's hand (a simple shape: a fist-sized box on a forearm) reaches for
-/// the task's handle along a human-like path (minimum-jerk reach through a via point, a slower
-/// final approach), grasps it somewhere along the bar, moves the object as far as people do,
-/// lets go and withdraws. The task's camera records colour and depth (SimulatedRgbdCamera, D415
+/// demonstrations"): a person of simple shapes (a fist-sized box on a forearm; a body of boxes,
+/// cylinders and a sphere) walks up, reaches for the task's handle along a human-like path
+/// (minimum-jerk reach through a via point, a slower final approach), grasps it somewhere along
+/// the bar, moves the object as far as people do, lets go and walks away. The task's camera records colour and depth (SimulatedRgbdCamera, D415
 /// noise); a simulated 100DOH hand-object detector turns each frame into a `detections.jsonl`
 /// line (box noise, missed frames, contact-state flicker and lag, left/right confusion, the other
-/// hand idle in view, FrankMocap's wrist rotation with its error); the truth is kept apart.
+/// hand idle in view, FrankMocap's wrist rotation with its error) and a simulated Mask R-CNN a
+/// person mask; the truth is kept apart.
 ///
 /// Frames: W the kitchen world, B the robot base (where the robot will stand; the robot is not
 /// in the picture during the demonstration), C the camera. The hand's grasp centre is the point
