@@ -5,7 +5,7 @@ iterations: 3               # iteration 0 (Gaussian samples around the prior) in
 samples: 30                 # M per task and iteration
 elites: 10                  # fitted per task: lowest cost (π), highest change (π_exp)
 explore_probability: 0.3    # p: a sample of iteration >= 1 comes from π_exp
-sigma: 0.1                  # iteration 0: ΔΨ ~ N(0, σ²) in scaled units (docs/learner.md, "Choosing σ")
+sigma: 0.2                  # iteration 0: ΔΨ ~ N(0, σ²) in scaled units (docs/learner.md, "Choosing σ")
 psi_scale: [0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.3, 0.3, 0.3, 0.5]  # m, rad, gripper
 max_attempts: 10            # draws per sample when the screen rejects
 agent_agnostic: true        # mask and inpaint the human and the robot before encoding

@@ -51,14 +51,14 @@ struct WhirlConfig {
   int elites = 10;
   /// p: the probability that a sample of iteration >= 1 comes from π_exp (0: no exploration).
   double explore_probability = 0.3;
-  /// Iteration 0: ΔΨ ~ N(0, σ² I) in scaled units. 0.1: 5 mm per waypoint coordinate, 0.03 rad,
-  /// 0.05 of the gripper command. The paper: "the initial success rate is the success rate of the
-  /// prior"; a grasp tolerates ~1.7 cm across the bar and the fingertips clear the front by
-  /// 1-6 mm, so the waypoints' noise must stay well under a centimetre. Measured at iteration 0 on
-  /// drawer_a-c and door_a-c (demonstration seed 1, every prior succeeding; learner seed 7, not a
-  /// study seed): σ 0.1 → 74 % / 73 % (drawers / doors), 0.15 → 59 / 48 %, 0.2 → 36 / 30 %; at
-  /// 0.3 the first study's iteration 0 (seeds 0-2) had 10 / 13 % (docs/learner.md, "Choosing σ").
-  double sigma = 0.1;
+  /// Iteration 0: ΔΨ ~ N(0, σ² I) in scaled units. 0.2: 1 cm per waypoint coordinate, 0.06 rad,
+  /// 0.1 of the gripper command. The paper gives no value. Chosen by the last iteration's success
+  /// on the training instances, WHIRL alone, on validation seeds 100-102 (never a study seed):
+  /// σ 0.1 → 60 / 78 / 43 % (drawers / doors / dishwashers), 0.15 → 65 / 77 / 61 %,
+  /// 0.2 → 88 / 79 / 58 %, 0.3 → 81 / 78 / 59 %. The price: iteration 0 succeeds less often than
+  /// the prior itself (24 / 31 / 15 % at 0.2), and the test instances less (docs/learner.md,
+  /// "Choosing σ").
+  double sigma = 0.2;
   /// design.md's scaled units per index of Ψ: 0.05 m, 0.3 rad, 0.5.
   std::array<double, 13> psi_scale = {0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05,
                                       0.05, 0.05, 0.3,  0.3,  0.3,  0.5};
