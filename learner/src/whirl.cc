@@ -10,17 +10,12 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "whirl/twin/split_mix.h"
+
 namespace whirl::learner {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::uint64_t SplitMix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
 
 // Bitwise equality of doubles (NaN == NaN), for checking a replayed record.
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
@@ -35,8 +30,8 @@ struct Executed {
 }  // namespace
 
 std::uint64_t DeriveSeed(std::uint64_t base, std::initializer_list<std::uint64_t> key) {
-  std::uint64_t h = SplitMix64(base);
-  for (std::uint64_t k : key) h = SplitMix64(h ^ SplitMix64(k + 0x632BE59BD9B4E019ull));
+  std::uint64_t h = twin::SplitMix(base);
+  for (std::uint64_t k : key) h = twin::SplitMix(h ^ twin::SplitMix(k + 0x632BE59BD9B4E019ull));
   return h;
 }
 

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "split_mix.h"
+#include "whirl/twin/split_mix.h"
 
 namespace whirl::twin {
 
@@ -53,7 +53,7 @@ Trajectory WithExecutionError(const RobotModel& model, const Trajectory& command
     }
     return false;
   };
-  std::mt19937_64 rng(internal::SplitMix(internal::SplitMix(options.seed) ^ seed));
+  std::mt19937_64 rng(SplitMix(SplitMix(options.seed) ^ seed));
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   Eigen::VectorXd e_prev = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joints.size()));
   size_t a = 0;  // the previous move's end

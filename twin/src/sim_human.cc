@@ -16,10 +16,10 @@
 #include <random>
 #include <stdexcept>
 
-#include "split_mix.h"
 #include "whirl/calibration/file_io.h"
 #include "whirl/calibration/camera_to_base.h"
 #include "whirl/calibration/pose.h"
+#include "whirl/twin/split_mix.h"
 
 // The method and the source of every number: docs/simulated-kitchen-human.md.
 
@@ -39,7 +39,6 @@ constexpr std::uint16_t kLabelForearmInternal = 0xFF06;
 constexpr std::uint16_t kLabelOtherForearmInternal = 0xFF07;
 
 // --- Seeds: every draw is a function of (seed, stream, index). ---
-using internal::SplitMix;
 // FNV-1a: a hash of a name that is the same on every platform (std::hash is not).
 std::uint64_t NameHash(const std::string& name) {
   std::uint64_t h = 0xCBF29CE484222325ULL;
