@@ -229,6 +229,7 @@ void AddTwinCommands(CLI::App& app, int* exit_code) {
       const twin::Scene scene = twin::Scene::FromPoints(in.points, *options, &robot, &q);
       PointCloud result;
       result.frame = "B";
+      result.comments = {twin::SceneResolutionComment(scene.resolution_m())};
       for (const auto& p : scene.obstacles()) result.points.push_back(p.cast<float>());
       result.width = static_cast<int>(result.points.size());
       calibration::SavePointCloud(result, *out);
@@ -285,6 +286,16 @@ void AddTwinCommands(CLI::App& app, int* exit_code) {
       // The scene file is already filtered (`whirl scene`): keep every point, floor band included.
       twin::SceneOptions scene_options = cfg.scene;
       scene_options.floor_height_m = std::numeric_limits<double>::lowest();
+      // A scene file keeps the voxel edge it was made with: its voxel centres stand for cubes of
+      // that edge, and smaller cubes would shrink what the camera saw.
+      if (const auto made_at = twin::SceneResolutionFromComments(cloud.comments, *scene_path)) {
+        if (cfg.given.count("scene.resolution_m") && cfg.scene.resolution_m != *made_at) {
+          throw std::invalid_argument(*scene_path + " was made with " + std::to_string(*made_at) +
+                                      " m voxels but " + *config + " asks for scene.resolution_m " +
+                                      std::to_string(cfg.scene.resolution_m));
+        }
+        scene_options.resolution_m = *made_at;
+      }
       const twin::Scene scene = twin::Scene::FromPoints(cloud.points, scene_options);
       const twin::StretchIk ik(robot);
       const twin::Screen screen(robot, scene, cfg.screen);

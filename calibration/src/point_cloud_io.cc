@@ -5,6 +5,9 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -38,6 +41,55 @@ CloudFormat FormatOf(const std::filesystem::path& path) {
 std::size_t CountFinite(const std::vector<Eigen::Vector3f>& points) {
   return static_cast<std::size_t>(std::count_if(
       points.begin(), points.end(), [](const Eigen::Vector3f& p) { return p.allFinite(); }));
+}
+
+// The header's comment lines, with their markers: PCD lines starting with '#' before DATA; PLY
+// "comment" lines before end_header. Reads at most 64 KiB.
+std::vector<std::string> ReadHeaderComments(const std::filesystem::path& path, CloudFormat format) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<std::string> out;
+  std::string line;
+  std::size_t read = 0;
+  while (read < 65536 && std::getline(in, line)) {
+    read += line.size() + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (format == CloudFormat::kPcd) {
+      if (line.rfind("DATA", 0) == 0) break;
+      if (line.rfind("#", 0) == 0 && line.rfind("# .PCD", 0) != 0) {
+        const std::size_t text = line.find_first_not_of(' ', 1);
+        out.push_back(text == std::string::npos ? "" : line.substr(text));
+      }
+    } else {
+      if (line.rfind("end_header", 0) == 0) break;
+      if (line.rfind("comment ", 0) == 0 && line != "comment PCL generated") out.push_back(line.substr(8));
+    }
+  }
+  return out;
+}
+
+// Inserts the comment lines into the header of a file PCL wrote: after the first line of a PCD
+// (its "# .PCD" banner), after "format" in a PLY.
+void InsertHeaderComments(const std::filesystem::path& path, CloudFormat format,
+                          const std::vector<std::string>& comments) {
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  std::size_t at = bytes.find('\n');
+  if (format == CloudFormat::kPly && at != std::string::npos) at = bytes.find('\n', at + 1);
+  if (at == std::string::npos) throw std::runtime_error(path.string() + ": the written header has no line end");
+  std::string lines;
+  for (const std::string& c : comments) {
+    if (c.find('\n') != std::string::npos || c.find('\r') != std::string::npos) {
+      throw std::invalid_argument("point cloud comment '" + c + "' holds a line break");
+    }
+    lines += (format == CloudFormat::kPcd ? "# " : "comment ") + c + "\n";
+  }
+  bytes.insert(at + 1, lines);
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (!out) throw std::runtime_error(path.string() + ": cannot write the header comments");
 }
 
 }  // namespace
@@ -130,6 +182,15 @@ void SavePointCloud(const PointCloud& cloud, const std::filesystem::path& path) 
     std::filesystem::remove(tmp, ignored);
     throw std::runtime_error(file + ": cannot write the point cloud");
   }
+  if (!cloud.comments.empty()) {
+    try {
+      InsertHeaderComments(tmp, format, cloud.comments);
+    } catch (...) {
+      std::error_code ignored;
+      std::filesystem::remove(tmp, ignored);
+      throw;
+    }
+  }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
@@ -176,6 +237,7 @@ PointCloud LoadPointCloud(const std::filesystem::path& path, const std::string& 
 
   PointCloud cloud;
   cloud.frame = frame;
+  cloud.comments = ReadHeaderComments(path, format);
   cloud.width = static_cast<int>(pc.width);
   cloud.height = static_cast<int>(pc.height);
   cloud.points.resize(pc.points.size());

@@ -36,15 +36,17 @@ TEST(CollisionGeometryTest, SignedDistancesOfPrimitives) {
   EXPECT_LT(hull.SignedDistance({0, 0, 0}), 0);
 }
 
-TEST(CollisionGeometryTest, CoverSpheresContainTheSurface) {
+// The cover holds the whole shape, inside included: an obstacle deep inside a thick link (the
+// base's box is 34 x 36 x 17 cm) is found without first crossing the surface.
+TEST(CollisionGeometryTest, CoverSpheresContainTheShape) {
   const ShapeGeometry g = PrepareShape(Box(0.345, 0.36, 0.171));
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> U(-1, 1);
-  for (int i = 0; i < 2000; ++i) {
-    // A point on the surface: project a random interior point onto a random face.
+  for (int i = 0; i < 3000; ++i) {
+    // Points on the surface (projected onto a random face) and inside.
     Eigen::Vector3d p(U(rng) * g.half_extents.x(), U(rng) * g.half_extents.y(), U(rng) * g.half_extents.z());
     const int axis = i % 3;
-    p[axis] = (U(rng) < 0 ? -1 : 1) * g.half_extents[axis];
+    if (i % 2 == 0) p[axis] = (U(rng) < 0 ? -1 : 1) * g.half_extents[axis];
     bool covered = false;
     for (const auto& s : g.cover_L) covered |= (s.head<3>() - p).norm() <= s[3] + 1e-12;
     EXPECT_TRUE(covered) << p.transpose();

@@ -1,7 +1,9 @@
 #include "whirl/twin/scene.h"
 
+#include <array>
 #include <filesystem>
 #include <random>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -27,17 +29,113 @@ TEST(SceneTest, DistanceFieldIsALowerBoundWithinTwoVoxels) {
   ASSERT_GT(scene.obstacles().size(), 1000u);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> U(-0.9, 0.9);
-  const double res = scene.options().resolution_m;
+  const double res = scene.resolution_m();
   for (int i = 0; i < 2000; ++i) {
     const Eigen::Vector3d p(U(rng), U(rng), 0.6 + 0.5 * U(rng));
     double truth = std::numeric_limits<double>::infinity();
-    for (const auto& o : scene.obstacles()) truth = std::min(truth, (o - p).norm());
+    for (int k = 0; k < static_cast<int>(scene.voxels().size()); ++k) {
+      truth = std::min(truth, scene.VoxelBox(k).exteriorDistance(p));
+    }
     const double bound = scene.DistanceLowerBound(p);
-    // A bound, never above the truth; loose by at most the quantisation of query and obstacle
-    // (two voxel diagonals) plus the voxel's own rounding (one more voxel edge).
+    // A bound on the distance to the nearest cube, never above it; loose by at most the
+    // quantisation of the query and the obstacle (two half diagonals) plus a voxel edge (the
+    // nearest cube by centre is not always the nearest by face).
     EXPECT_LE(bound, truth + 1e-9);
-    EXPECT_GE(bound, std::min(truth, 0.5) - 2 * res * std::sqrt(3.0) - res);
+    EXPECT_GE(bound, std::min(truth, 0.5) - res * std::sqrt(3.0) - res);
   }
+}
+
+// Issue 16: the lookup grid was not aligned with the voxels, so two obstacles could share a cell
+// and the later one overwrote the earlier. Every occupied voxel, computed here from the points,
+// must be an obstacle and be found by a lookup at its own centre, wherever the cloud lies.
+TEST(SceneTest, NoObstacleIsLostOrMerged) {
+  std::mt19937_64 rng(16);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (const double res : {0.01, 0.02, 0.035, 0.05}) {
+    for (int trial = 0; trial < 25; ++trial) {
+      const Eigen::Vector3d offset(U(rng) * 3, U(rng) * 3, 1.0 + U(rng) * 0.5);
+      std::vector<Eigen::Vector3f> pts;
+      std::set<std::array<int, 3>> truth;
+      const int n = 1 + static_cast<int>((U(rng) + 1) * 200);
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d p = offset + 0.2 * Eigen::Vector3d(U(rng), U(rng), U(rng));
+        pts.push_back(p.cast<float>());
+        const Eigen::Vector3d q = pts.back().cast<double>();
+        truth.insert({static_cast<int>(std::floor(q.x() / res)), static_cast<int>(std::floor(q.y() / res)),
+                      static_cast<int>(std::floor(q.z() / res))});
+      }
+      SceneOptions o;
+      o.resolution_m = res;
+      const Scene scene = Scene::FromPoints(pts, o);
+      ASSERT_EQ(scene.voxels().size(), truth.size()) << "res " << res << " trial " << trial;
+      for (int i = 0; i < static_cast<int>(scene.voxels().size()); ++i) {
+        const Eigen::Vector3i& k = scene.voxels()[i];
+        EXPECT_TRUE(truth.count({k.x(), k.y(), k.z()}));
+        EXPECT_TRUE(scene.VoxelBox(i).contains(scene.obstacles()[i]));
+        int found = 0;
+        scene.AnyObstacleNear(scene.obstacles()[i], 0.0, [&](int j) {
+          found += j == i;
+          return false;
+        });
+        EXPECT_EQ(found, 1) << "voxel " << k.transpose() << " at res " << res;
+        EXPECT_EQ(scene.DistanceLowerBound(scene.obstacles()[i]), 0.0);
+      }
+    }
+  }
+}
+
+// The reproduction of issue 16 at library level: an obstacle 2.5 cm from another does not hide it.
+TEST(SceneTest, AnObstacleNextToAnotherIsKept) {
+  const Scene a = Scene::FromPoints({{-0.283f, -1.084f, 1.089f}, {0.019f, -0.484f, 0.7894f}}, {});
+  const Scene b = Scene::FromPoints(
+      {{-0.283f, -1.084f, 1.089f}, {0.019f, -0.484f, 0.7894f}, {0.034f, -0.484f, 0.7894f}}, {});
+  ASSERT_EQ(a.voxels().size(), 2u);
+  ASSERT_EQ(b.voxels().size(), 3u);
+  auto near = [](const Scene& s) {
+    std::vector<Eigen::Vector3d> out;
+    s.AnyObstacleNear({0.0, -0.484, 0.7894}, 0.03, [&](int i) {
+      out.push_back(s.obstacles()[i]);
+      return false;
+    });
+    return out;
+  };
+  EXPECT_EQ(near(a).size(), 1u);
+  EXPECT_EQ(near(b).size(), 2u);
+}
+
+// Adding points only ever adds voxels.
+TEST(SceneTest, AddingPointsNeverRemovesAnObstacle) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<Eigen::Vector3f> pts;
+    for (int i = 0; i < 100; ++i) pts.emplace_back(U(rng), U(rng), 1 + U(rng) * 0.5);
+    const Scene before = Scene::FromPoints(pts, {});
+    for (int i = 0; i < 100; ++i) pts.emplace_back(U(rng), U(rng), 1 + U(rng) * 0.5);
+    const Scene after = Scene::FromPoints(pts, {});
+    const std::set<std::array<int, 3>> kept = [&] {
+      std::set<std::array<int, 3>> s;
+      for (const auto& k : after.voxels()) s.insert({k.x(), k.y(), k.z()});
+      return s;
+    }();
+    for (const auto& k : before.voxels()) EXPECT_TRUE(kept.count({k.x(), k.y(), k.z()}));
+  }
+}
+
+TEST(SceneTest, ResolutionCommentRoundTrips) {
+  const std::string c = SceneResolutionComment(0.035);
+  EXPECT_EQ(SceneResolutionFromComments({"PCL generated", c}, "s.pcd"), 0.035);
+  EXPECT_FALSE(SceneResolutionFromComments({"PCL generated"}, "s.pcd"));
+  for (const std::string bad : {"whirl_scene resolution_m", "whirl_scene resolution_m -1",
+                                "whirl_scene voxel 0.02", "whirl_scene resolution_m 0.02 m"}) {
+    try {
+      SceneResolutionFromComments({bad}, "s.pcd");
+      ADD_FAILURE() << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("s.pcd"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(SceneResolutionFromComments({c, SceneResolutionComment(0.02)}, "s.pcd"), std::invalid_argument);
 }
 
 TEST(SceneTest, FloorAndCropAreRemoved) {
@@ -65,7 +163,7 @@ TEST(SceneTest, NonFinitePointIsNamed) {
 TEST(SceneTest, EmptySceneIsFree) {
   const Scene scene = Scene::FromPoints({}, {});
   EXPECT_TRUE(std::isinf(scene.DistanceLowerBound({0, 0, 0})));
-  EXPECT_FALSE(scene.AnyObstacleNear({0, 0, 0}, 1.0, [](const Eigen::Vector3d&) { return true; }));
+  EXPECT_FALSE(scene.AnyObstacleNear({0, 0, 0}, 1.0, [](int) { return true; }));
 }
 
 // Points on the surface of every collision shape of the Stretch at a posture, with D415-like

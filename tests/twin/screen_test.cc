@@ -1,6 +1,10 @@
 #include "whirl/twin/screen.h"
 
 #include <filesystem>
+#include <random>
+#include <tuple>
+
+#include "whirl/twin/collision_geometry.h"
 
 #include <gtest/gtest.h>
 
@@ -168,6 +172,138 @@ TEST_F(ScreenTest, IsDeterministic) {
   EXPECT_EQ(a.reason, b.reason);
   EXPECT_EQ(a.step, b.step);
   EXPECT_EQ(a.link, b.link);
+}
+
+// Issue 16, at library level: with the Stretch at lift 0.6, arm 0.1 the left finger's box spans
+// x in [-0.011, 0.009] at y = -0.484, z = 0.7894. Scene A holds an obstacle 1 cm from it; scene B
+// adds another 2.5 cm away. Both must fail at step 0 on the near one: before the fix, B's second
+// point overwrote the first in the lookup grid and B passed step 0.
+TEST_F(ScreenTest, AnObstacleNextToAnotherStillStopsTheFinger) {
+  Eigen::VectorXd q = robot_.ZeroPositions();
+  q[Q("joint_lift")] = 0.6;
+  q[Q("joint_arm")] = 0.1;
+  Psi psi;
+  psi.v = {0.3, -0.75, 1.0, 0.3, -0.70, 1.0, 0.3, -0.65, 1.0, 0, 0, 0, 1};
+  const std::vector<Eigen::Vector3f> a = {{-0.283f, -1.084f, 1.089f}, {0.019f, -0.484f, 0.7894f}};
+  const std::vector<Eigen::Vector3f> b = [&a] {
+    std::vector<Eigen::Vector3f> out(a);
+    out.emplace_back(0.034f, -0.484f, 0.7894f);
+    return out;
+  }();
+  const Trajectory t = MakeTrajectory(robot_, ik_, q, psi);
+  for (const std::vector<Eigen::Vector3f>* points : {&a, &b}) {
+    const Scene scene = Scene::FromPoints(*points, {});
+    const Screen screen(robot_, scene);
+    const Verdict v = screen.Check(t);
+    EXPECT_EQ(v.reason, "scene_collision") << points->size() << " points";
+    EXPECT_EQ(v.step, 0);
+    EXPECT_EQ(v.link, "link_gripper_finger_left");
+    ASSERT_TRUE(v.obstacle_B);
+    // The voxel holding (0.019, -0.484, 0.7894): [0, 0.02] x [-0.5, -0.48] x [0.78, 0.8].
+    EXPECT_NEAR(v.obstacle_B->x(), 0.01, 1e-9);
+    EXPECT_NEAR(v.obstacle_B->y(), -0.49, 1e-9);
+    EXPECT_NEAR(v.obstacle_B->z(), 0.79, 1e-9);
+  }
+}
+
+// The clearance is to the voxel's cube, not to a point inside it: a box probe (10 x 6 x 4 cm)
+// placed by hand so that its nearest face, edge or corner is a given gap from one 2 cm voxel's.
+class ProbeTest : public ::testing::Test {
+ protected:
+  RobotModel probe_ = RobotModel::LoadUrdf(std::filesystem::path(WHIRL_SOURCE_DIR) / "tests/twin/data/probe.urdf");
+
+  // The probe with its centre at p (B) and turned by yaw about z, then roll about x.
+  Eigen::VectorXd At(const Eigen::Vector3d& p, double yaw = 0, double roll = 0) const {
+    Eigen::VectorXd q = probe_.ZeroPositions();
+    const char* names[] = {"x", "y", "z", "turn_z", "turn_x"};
+    const double values[] = {p.x(), p.y(), p.z(), yaw, roll};
+    for (int i = 0; i < 5; ++i) q[probe_.joints()[probe_.JointIndex(names[i])].q_index] = values[i];
+    return q;
+  }
+  // One voxel: the 2 cm cube [0.2, 0.22] x [y0, y0 + 0.02] x [1 + z0, 1 + z0 + 0.02] (a metre up,
+  // clear of the floor band).
+  static Scene OneVoxel(double y0, double z0) {
+    return Scene::FromPoints({Eigen::Vector3f(0.21f, static_cast<float>(y0 + 0.01), static_cast<float>(1 + z0 + 0.01))}, {});
+  }
+  static constexpr double kUp = 1.0;
+  Verdict Check(const Scene& scene, const Eigen::VectorXd& q) const {
+    const Screen screen(probe_, scene);
+    return screen.CheckConfiguration(q, nullptr, Eigen::Vector3d::Zero());
+  }
+};
+
+TEST_F(ProbeTest, FaceEdgeAndCornerGaps) {
+  const Eigen::Vector3d half(0.05, 0.03, 0.02);
+  // Face to face along x: the cube's -x face at 0.2, the probe's +x face at 0.2 - gap.
+  const Scene face = OneVoxel(0.0, 0.0);
+  // Edge to edge in the x-y diagonal; corner to corner along (1, 1, 1).
+  const Scene edge = OneVoxel(0.2, 0.0), corner = OneVoxel(0.2, 0.2);
+  for (const double gap : {0.005, 0.015, 0.019, 0.021, 0.025}) {
+    const bool want_hit = gap < 0.02;
+    const Eigen::Vector3d p_face(0.2 - gap - half.x(), 0.0, kUp);
+    const Eigen::Vector3d p_edge = Eigen::Vector3d(0.2, 0.2, kUp) - Eigen::Vector3d(1, 1, 0) * gap / std::sqrt(2.0) -
+                                   Eigen::Vector3d(half.x(), half.y(), 0.0);
+    const Eigen::Vector3d p_corner =
+        Eigen::Vector3d(0.2, 0.2, 0.2 + kUp) - Eigen::Vector3d::Ones() * gap / std::sqrt(3.0) - half;
+    for (const auto& [scene, p, what] : {std::tuple{&face, p_face, "face"}, std::tuple{&edge, p_edge, "edge"},
+                                         std::tuple{&corner, p_corner, "corner"}}) {
+      const Verdict v = Check(*scene, At(p));
+      EXPECT_EQ(!v.ok, want_hit) << what << " gap " << gap << ": " << v.detail;
+      if (!v.ok) {
+        EXPECT_EQ(v.reason, "scene_collision");
+        ASSERT_TRUE(v.distance_m);
+        // GJK's distance to the cube; Bullet stops at a relative error of about 1e-3.
+        EXPECT_NEAR(*v.distance_m, gap, 2e-5) << what;
+      }
+      // The voxel's centre is gap + half a face (1 cm), half a face diagonal (1.41 cm) or half the
+      // cube's diagonal (1.73 cm) farther: a point-to-centre check would have passed every gap here
+      // but the face's 5 mm.
+    }
+  }
+}
+
+// Turned probes against one voxel: the screen's verdict against the distance to the cube
+// measured by dense sampling. The minimum over a 41^3 grid of the cube's points is never below
+// the true distance and at most half a grid diagonal (0.43 mm) above it.
+TEST_F(ProbeTest, TurnedProbeAgainstSampledDistance) {
+  const Scene scene = OneVoxel(0.0, 0.0);
+  const Eigen::Vector3d centre(0.21, 0.01, kUp + 0.01);
+  const ShapeGeometry g = PrepareShape(probe_.links()[probe_.LinkIndex("probe")].collisions[0]);
+  std::mt19937_64 rng(160);
+  std::uniform_real_distribution<double> U(-1, 1);
+  const double step = 0.02 / 40, slack = 0.5 * step * std::sqrt(3.0);
+  int hits = 0, clears = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const double yaw = U(rng) * M_PI, roll = U(rng) * M_PI;
+    // Somewhere 0-6 cm from the cube's surface, in a random direction.
+    const Eigen::Vector3d dir = Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized();
+    const Eigen::Vector3d p = centre + dir * (0.01 + 0.02 + 0.06 * (U(rng) + 1) / 2 + 0.03);
+    const Eigen::VectorXd q = At(p, yaw, roll);
+    const Pose X_BS = probe_.ForwardKinematics(q)[probe_.LinkIndex("probe")];
+    const Pose X_SB = X_BS.inverse();
+    double sampled = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= 40; ++i)
+      for (int j = 0; j <= 40; ++j)
+        for (int k = 0; k <= 40; ++k) {
+          const Eigen::Vector3d c = Eigen::Vector3d(0.2 + i * step, j * step, kUp + k * step);
+          sampled = std::min(sampled, g.SignedDistance(X_SB * c));
+        }
+    const Verdict v = Check(scene, q);
+    if (sampled < 0.02) {
+      EXPECT_FALSE(v.ok) << "sampled " << sampled;
+      ++hits;
+    } else if (sampled - slack >= 0.02) {
+      EXPECT_TRUE(v.ok) << "sampled " << sampled << ": " << v.detail;
+      ++clears;
+    }
+    // Apart, the reported distance is the cube's (overlapping, GJK reports a penetration depth).
+    if (!v.ok && sampled > 0) {
+      EXPECT_NEAR(*v.distance_m, sampled, slack + 2e-5);
+    }
+  }
+  // Both outcomes are exercised.
+  EXPECT_GT(hits, 50);
+  EXPECT_GT(clears, 50);
 }
 
 }  // namespace

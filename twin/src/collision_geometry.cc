@@ -10,7 +10,7 @@ namespace whirl::twin {
 
 namespace {
 
-// Boundary cells of a box of half extents h centred at c (shape frame), as spheres.
+// The cells of a box of half extents h centred at c (shape frame), as spheres.
 std::vector<Eigen::Vector4d> CoverBox(const Eigen::Vector3d& c, const Eigen::Vector3d& h) {
   Eigen::Vector3i n;
   Eigen::Vector3d cell;
@@ -23,9 +23,6 @@ std::vector<Eigen::Vector4d> CoverBox(const Eigen::Vector3d& c, const Eigen::Vec
   for (int i = 0; i < n.x(); ++i) {
     for (int j = 0; j < n.y(); ++j) {
       for (int k = 0; k < n.z(); ++k) {
-        const bool boundary = i == 0 || j == 0 || k == 0 || i == n.x() - 1 || j == n.y() - 1 ||
-                              k == n.z() - 1;
-        if (!boundary) continue;
         const Eigen::Vector3d p = c - h + Eigen::Vector3d((i + 0.5) * cell.x(), (j + 0.5) * cell.y(), (k + 0.5) * cell.z());
         out.emplace_back(p.x(), p.y(), p.z(), r);
       }

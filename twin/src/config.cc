@@ -44,6 +44,7 @@ DryRunConfig LoadDryRunConfigYaml(const std::filesystem::path& path) {
       const std::string k = kv.first.as<std::string>();
       const std::string key = name + "." + k;
       const YAML::Node& v = kv.second;
+      c.given.insert(key);
       if (name == "scene") {
         if (k == "resolution_m") c.scene.resolution_m = r.Number(v, key);
         else if (k == "floor_height_m") c.scene.floor_height_m = r.Number(v, key);

@@ -1,7 +1,10 @@
 #include "whirl/twin/scene.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -55,6 +58,38 @@ void DistanceTransform1D(std::vector<float>& f, std::vector<float>& d, std::vect
   f = d;
 }
 
+
+// Squared Euclidean distance transform (in cells) of a dims-sized grid, x fastest, in place: 0 at
+// occupied cells, +inf elsewhere on input.
+void SquaredDistanceTransform3D(const Eigen::Vector3i& dims, std::vector<float>& grid) {
+  auto index = [&dims](const Eigen::Vector3i& c) { return (c.z() * dims.y() + c.y()) * dims.x() + c.x(); };
+  const int nmax = dims.maxCoeff();
+  std::vector<float> f, d(nmax), z(nmax + 1);
+  std::vector<int> v(nmax);
+  for (int axis = 0; axis < 3; ++axis) {
+    const int n = dims[axis];
+    f.resize(n);
+    d.resize(n);
+    const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+    for (int i = 0; i < dims[a1]; ++i) {
+      for (int j = 0; j < dims[a2]; ++j) {
+        Eigen::Vector3i c = Eigen::Vector3i::Zero();
+        c[a1] = i;
+        c[a2] = j;
+        for (int k = 0; k < n; ++k) {
+          c[axis] = k;
+          f[k] = grid[index(c)];
+        }
+        DistanceTransform1D(f, d, v, z);
+        for (int k = 0; k < n; ++k) {
+          c[axis] = k;
+          grid[index(c)] = f[k];
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 bool SceneOptions::IsValid(std::string* why) const {
@@ -69,39 +104,63 @@ bool SceneOptions::IsValid(std::string* why) const {
   return true;
 }
 
+
+namespace {
+
+// Points on the robot at joint state q: within `padding` of one of its collision shapes.
+class RobotPointFilter {
+ public:
+  RobotPointFilter(const RobotModel& robot, const Eigen::VectorXd& q, double padding)
+      : geometry_(PrepareRobotGeometry(robot)), padding_(padding) {
+    const std::vector<Pose> X_BL = robot.ForwardKinematics(q);
+    for (size_t l = 0; l < geometry_.size(); ++l) {
+      for (const ShapeGeometry& g : geometry_[l]) {
+        shapes_.push_back({&g, X_BL[l] * g.centre_L, (X_BL[l] * g.X_LS).inverse()});
+      }
+    }
+  }
+
+  bool OnRobot(const Eigen::Vector3d& p_B) const {
+    for (const PosedShape& s : shapes_) {
+      if ((p_B - s.centre_B).norm() > s.g->bounding_radius + padding_) continue;
+      if (s.g->SignedDistance(s.X_SB * p_B) < padding_) return true;
+    }
+    return false;
+  }
+
+ private:
+  struct PosedShape {
+    const ShapeGeometry* g;
+    Eigen::Vector3d centre_B;  // bounding-sphere centre
+    Pose X_SB;
+  };
+  std::vector<std::vector<ShapeGeometry>> geometry_;
+  std::vector<PosedShape> shapes_;
+  double padding_;
+};
+
+// Voxel indices fit 21 bits a coordinate: 20 km of kitchen at 2 cm.
+constexpr int kMaxVoxelIndex = (1 << 20) - 1;
+
+long long VoxelKey(const Eigen::Vector3i& k) {
+  return (static_cast<long long>(k.x() + (1 << 20)) << 42) |
+         (static_cast<long long>(k.y() + (1 << 20)) << 21) | static_cast<long long>(k.z() + (1 << 20));
+}
+
+}  // namespace
+
 Scene Scene::FromPoints(const std::vector<Eigen::Vector3f>& points_B, const SceneOptions& options,
                         const RobotModel* robot, const Eigen::VectorXd* q) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("scene options: " + why);
+  if (robot != nullptr && q == nullptr) throw std::invalid_argument("scene: a robot model needs its joint state");
   Scene scene;
   scene.options_ = options;
   scene.stats_.input_points = static_cast<int>(points_B.size());
-  std::vector<Pose> X_BL;
-  std::vector<std::vector<ShapeGeometry>> geometry;
-  if (robot != nullptr) {
-    if (q == nullptr) throw std::invalid_argument("scene: a robot model needs its joint state");
-    X_BL = robot->ForwardKinematics(*q);
-    geometry = PrepareRobotGeometry(*robot);
-  }
-  // Each shape's bounding-sphere centre in B and the transform from B into the shape frame.
-  std::vector<std::vector<Eigen::Vector3d>> shape_centres_B(geometry.size());
-  std::vector<std::vector<Pose>> shape_from_B(geometry.size());
-  for (size_t l = 0; l < geometry.size(); ++l) {
-    for (const ShapeGeometry& g : geometry[l]) {
-      shape_centres_B[l].push_back(X_BL[l] * g.centre_L);
-      shape_from_B[l].push_back((X_BL[l] * g.X_LS).inverse());
-    }
-  }
-  const double res = options.resolution_m;
-  struct Voxel {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    int count = 0;
-  };
-  std::unordered_map<long long, Voxel> voxels;
-  auto key = [](const Eigen::Vector3i& c) {
-    return (static_cast<long long>(c.x() + (1 << 20)) << 42) ^
-           (static_cast<long long>(c.y() + (1 << 20)) << 21) ^ static_cast<long long>(c.z() + (1 << 20));
-  };
+  std::optional<RobotPointFilter> on_robot;
+  if (robot != nullptr) on_robot.emplace(*robot, *q, options.self_filter_padding_m);
+
+  std::unordered_map<long long, std::pair<Eigen::Vector3i, int>> counts;  // key -> (voxel, points)
   for (size_t i = 0; i < points_B.size(); ++i) {
     const Eigen::Vector3d p = points_B[i].cast<double>();
     if (!p.allFinite()) {
@@ -115,108 +174,121 @@ Scene Scene::FromPoints(const std::vector<Eigen::Vector3f>& points_B, const Scen
       ++scene.stats_.floor_points;
       continue;
     }
-    if (robot != nullptr) {
-      bool on_robot = false;
-      for (size_t l = 0; l < geometry.size() && !on_robot; ++l) {
-        for (size_t k = 0; k < geometry[l].size() && !on_robot; ++k) {
-          const ShapeGeometry& g = geometry[l][k];
-          if ((p - shape_centres_B[l][k]).norm() > g.bounding_radius + options.self_filter_padding_m) continue;
-          on_robot = g.SignedDistance(shape_from_B[l][k] * p) < options.self_filter_padding_m;
-        }
-      }
-      if (on_robot) {
-        ++scene.stats_.robot_points;
-        continue;
-      }
+    if (on_robot && on_robot->OnRobot(p)) {
+      ++scene.stats_.robot_points;
+      continue;
     }
-    const Eigen::Vector3i c = (p / res).array().floor().cast<int>();
-    Voxel& v = voxels[key(c)];
-    v.sum += p;
-    ++v.count;
+    const Eigen::Vector3i k = scene.VoxelOf(p);
+    if (k.cwiseAbs().maxCoeff() > kMaxVoxelIndex) {
+      std::ostringstream msg;
+      msg << "scene: point " << i << " [" << p.transpose() << "] is farther than "
+          << kMaxVoxelIndex * options.resolution_m << " m from the base";
+      throw std::invalid_argument(msg.str());
+    }
+    auto [it, inserted] = counts.try_emplace(VoxelKey(k), k, 0);
+    ++it->second.second;
   }
-  for (const auto& [k, v] : voxels) {
-    if (v.count >= options.min_points_per_voxel) scene.obstacles_.push_back(v.sum / v.count);
+  for (const auto& [key, voxel] : counts) {
+    if (voxel.second >= options.min_points_per_voxel) scene.voxels_.push_back(voxel.first);
   }
   // Deterministic order (the map's is not).
-  std::sort(scene.obstacles_.begin(), scene.obstacles_.end(), [](const auto& a, const auto& b) {
+  std::sort(scene.voxels_.begin(), scene.voxels_.end(), [](const auto& a, const auto& b) {
     return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
   });
-  scene.stats_.obstacle_voxels = static_cast<int>(scene.obstacles_.size());
-  if (scene.obstacles_.empty()) return scene;
-
-  // Distance field over the obstacles' box plus a margin.
-  scene.margin_m_ = 0.5;
-  Eigen::Vector3d lo = scene.obstacles_[0], hi = lo;
-  for (const auto& p : scene.obstacles_) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
+  for (const Eigen::Vector3i& k : scene.voxels_) {
+    scene.centres_.push_back((k.cast<double>().array() + 0.5) * options.resolution_m);
   }
-  scene.origin_ = lo - Eigen::Vector3d::Constant(scene.margin_m_);
-  scene.dims_ = (((hi - lo).array() + 2 * scene.margin_m_) / res).ceil().cast<int>() + 1;
-  const long long cells = static_cast<long long>(scene.dims_.x()) * scene.dims_.y() * scene.dims_.z();
-  if (cells > 50'000'000LL) {  // 600 MB of grids; 7 m cubed at 2 cm
-    throw std::invalid_argument("scene: the obstacles span too large a box for " +
-                                std::to_string(res) + " m voxels; crop the cloud");
-  }
-  scene.occupancy_.assign(cells, 0);
-  constexpr float kInf = std::numeric_limits<float>::infinity();
-  std::vector<float> dist(cells, kInf);
-  for (size_t i = 0; i < scene.obstacles_.size(); ++i) {
-    Eigen::Vector3i c = Eigen::Vector3i::Zero();
-    scene.Cell(scene.obstacles_[i], &c);
-    const int idx = scene.Index(c);
-    scene.occupancy_[idx] = static_cast<int>(i) + 1;
-    dist[idx] = 0.0f;
-  }
-  const int nmax = scene.dims_.maxCoeff();
-  std::vector<float> f, d(nmax), z(nmax + 1);
-  std::vector<int> v(nmax);
-  for (int axis = 0; axis < 3; ++axis) {
-    const int n = scene.dims_[axis];
-    f.resize(n);
-    d.resize(n);
-    const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-    for (int i = 0; i < scene.dims_[a1]; ++i) {
-      for (int j = 0; j < scene.dims_[a2]; ++j) {
-        Eigen::Vector3i c = Eigen::Vector3i::Zero();
-        c[a1] = i;
-        c[a2] = j;
-        for (int k = 0; k < n; ++k) {
-          c[axis] = k;
-          f[k] = dist[scene.Index(c)];
-        }
-        DistanceTransform1D(f, d, v, z);
-        for (int k = 0; k < n; ++k) {
-          c[axis] = k;
-          dist[scene.Index(c)] = f[k];
-        }
-      }
-    }
-  }
-  scene.distance_m_.resize(cells);
-  // Voxel-centre distance minus a voxel's half diagonal twice (query and obstacle both quantised):
-  // a lower bound on the true point distance.
-  const float slack = static_cast<float>(res * std::sqrt(3.0));
-  for (long long i = 0; i < cells; ++i) {
-    scene.distance_m_[i] = std::max(0.0f, std::sqrt(dist[i]) * static_cast<float>(res) - slack);
-  }
+  scene.stats_.obstacle_voxels = static_cast<int>(scene.voxels_.size());
+  if (!scene.voxels_.empty()) scene.BuildGrid();
   return scene;
 }
 
-bool Scene::Cell(const Eigen::Vector3d& p, Eigen::Vector3i* c) const {
-  for (int a = 0; a < 3; ++a) {
-    const int k = static_cast<int>(std::floor((p[a] - origin_[a]) / options_.resolution_m));
-    if (k < 0 || k >= dims_[a]) return false;
-    (*c)[a] = k;
+void Scene::BuildGrid() {
+  const double res = options_.resolution_m;
+  // The grid spans the voxels' index box plus a margin of whole cells on every side.
+  margin_m_ = 0.5;
+  const int margin_cells = static_cast<int>(std::ceil(margin_m_ / res));
+  Eigen::Vector3i lo = voxels_[0], hi = lo;
+  for (const Eigen::Vector3i& k : voxels_) {
+    lo = lo.cwiseMin(k);
+    hi = hi.cwiseMax(k);
   }
-  return true;
+  grid_lo_ = lo - Eigen::Vector3i::Constant(margin_cells);
+  dims_ = hi - lo + Eigen::Vector3i::Constant(2 * margin_cells + 1);
+  margin_m_ = margin_cells * res;
+  const long long cells = static_cast<long long>(dims_.x()) * dims_.y() * dims_.z();
+  if (cells > 50'000'000LL) {  // 400 MB of grids; 7 m cubed at 2 cm
+    throw std::invalid_argument("scene: the obstacles span too large a box for " +
+                                std::to_string(res) + " m voxels; crop the cloud");
+  }
+  occupancy_.assign(cells, 0);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  std::vector<float> dist(cells, kInf);
+  for (size_t i = 0; i < voxels_.size(); ++i) {
+    const int idx = Index(voxels_[i] - grid_lo_);
+    // Voxels are unique by construction (one map entry each); two in a cell is a broken invariant.
+    if (occupancy_[idx] != 0) std::abort();
+    occupancy_[idx] = static_cast<int>(i) + 1;
+    dist[idx] = 0.0f;
+  }
+  SquaredDistanceTransform3D(dims_, dist);
+  distance_m_.resize(cells);
+  // d cells between the query's cell and the nearest occupied cell (centre to centre): any point
+  // of the query's cell is at least (d − √3)·res from any obstacle cube (the two cells' centres
+  // are each within half a diagonal of the points concerned).
+  const float slack = static_cast<float>(std::sqrt(3.0));
+  for (long long i = 0; i < cells; ++i) {
+    distance_m_[i] = std::max(0.0f, (std::sqrt(dist[i]) - slack) * static_cast<float>(res));
+  }
+}
+
+Eigen::Vector3i Scene::VoxelOf(const Eigen::Vector3d& p_B) const {
+  // Clamped before the conversion: a far point's index only has to lie outside every grid.
+  const Eigen::Vector3d k = (p_B / options_.resolution_m).array().floor().cwiseMax(-2e9).cwiseMin(2e9);
+  return k.cast<int>();
+}
+
+Eigen::AlignedBox3d Scene::VoxelBox(int i) const {
+  const Eigen::Vector3d lo = voxels_[i].cast<double>() * options_.resolution_m;
+  return Eigen::AlignedBox3d(lo, lo + Eigen::Vector3d::Constant(options_.resolution_m));
 }
 
 double Scene::DistanceLowerBound(const Eigen::Vector3d& p_B) const {
-  if (obstacles_.empty()) return std::numeric_limits<double>::infinity();
-  Eigen::Vector3i c = Eigen::Vector3i::Zero();
-  if (!Cell(p_B, &c)) return margin_m_;  // outside the field: at least the margin away
+  if (voxels_.empty()) return std::numeric_limits<double>::infinity();
+  const Eigen::Vector3i c = VoxelOf(p_B) - grid_lo_;
+  // Outside the grid: more than the margin from every obstacle cube.
+  if ((c.array() < 0).any() || (c.array() >= dims_.array()).any()) return margin_m_;
   return distance_m_[Index(c)];
+}
+
+std::string SceneResolutionComment(double resolution_m) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "whirl_scene resolution_m " << resolution_m;
+  return s.str();
+}
+
+std::optional<double> SceneResolutionFromComments(const std::vector<std::string>& comments,
+                                                  const std::string& file) {
+  std::optional<double> out;
+  for (const std::string& c : comments) {
+    std::istringstream in(c);
+    std::string tag, field;
+    in >> tag >> field;
+    if (tag != "whirl_scene") continue;
+    double r = 0;
+    std::string rest;
+    if (field != "resolution_m" || !(in >> r) || (in >> rest) || !(r > 0) || !std::isfinite(r)) {
+      throw std::invalid_argument(file + ": malformed scene comment '" + c +
+                                  "' (want 'whirl_scene resolution_m R', R > 0 in metres)");
+    }
+    if (out && *out != r) {
+      throw std::invalid_argument(file + ": two scene resolutions, " + std::to_string(*out) +
+                                  " and " + std::to_string(r) + " m");
+    }
+    out = r;
+  }
+  return out;
 }
 
 }  // namespace whirl::twin

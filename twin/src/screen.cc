@@ -59,6 +59,16 @@ struct Screen::Impl {
   int q_base_x = -1, q_lift = -1;
   std::vector<int> q_arm;
   mutable std::vector<Pose> X_BL;
+  // The scene's voxel, a cube centred at its frame's origin.
+  std::unique_ptr<btBoxShape> voxel;
+
+  // Distance from link l's shape k (pose X_BS) to the scene voxel centred at c_B (GJK; negative
+  // when they overlap).
+  double CubeDistance(int l, size_t k, const Pose& X_BS, const Eigen::Vector3d& c_B) const {
+    Pose X_BV = Pose::Identity();
+    X_BV.translation() = c_B;
+    return ShapeDistance(bullet[l][k].get(), ToBullet(X_BS), voxel.get(), ToBullet(X_BV));
+  }
 
   // Signed distance between two convex shapes (GJK; EPA when they overlap).
   static double ShapeDistance(const btConvexShape* a, const btTransform& Xa, const btConvexShape* b,
@@ -138,6 +148,9 @@ Screen::Screen(const RobotModel& robot, const Scene& scene, const ScreenOptions&
   for (int l = 0; l < num_links; ++l) {
     for (const CollisionShape& s : robot.links()[l].collisions) m.bullet[l].push_back(MakeBulletShape(s));
   }
+  const double h = scene.resolution_m() / 2;
+  m.voxel = std::make_unique<btBoxShape>(btVector3(h, h, h));
+  m.voxel->setMargin(0.0);
   m.X_BL.resize(num_links);
   m.centres_B.resize(num_links);
   for (int l = 0; l < num_links; ++l) m.centres_B[l].resize(m.geometry[l].size());
@@ -217,6 +230,7 @@ Verdict Screen::SelfCollisionAtCurrentPose() const {
       v.ok = false;
       v.reason = "self_collision";
       v.link = robot_.links()[a].name + "/" + robot_.links()[b].name;
+      v.distance_m = d;
       std::ostringstream msg;
       msg.precision(3);
       msg << "links " << v.link << " are " << d * 1e3 << " mm apart (clearance "
@@ -228,57 +242,77 @@ Verdict Screen::SelfCollisionAtCurrentPose() const {
   return v;
 }
 
+namespace {
+
+// Whether the cube lies wholly within `radius` of p (its farthest corner does).
+bool CubeWithin(const Eigen::Vector3d& centre, double half_edge, const Eigen::Vector3d& p, double radius) {
+  const Eigen::Vector3d far = (centre - p).cwiseAbs().array() + half_edge;
+  return far.squaredNorm() <= radius * radius;
+}
+
+}  // namespace
+
 Verdict Screen::SceneCollisionAtCurrentPose(const TrajectoryStep* step,
                                             const Eigen::Vector3d& w_interaction) const {
   const Impl& m = *impl_;
   Verdict v;
   const double clearance = options_.clearance_m;
-  const double r2 = options_.contact_radius_m * options_.contact_radius_m;
+  const double radius = options_.contact_radius_m;
+  const double half_edge = scene_.resolution_m() / 2;
+  // Any point of a cube is within half its diagonal of its centre, and a signed distance changes
+  // by at most the distance moved: a shape farther than this from a centre is clear of its cube.
+  const double centre_clear = clearance + half_edge * std::sqrt(3.0);
   // The contact zone applies at the end of segment 2 (the approach's last contact_radius_m,
   // where the fingers must come close to the object) and throughout segment 3.
   const bool contact =
       step != nullptr &&
       (step->contact_allowed ||
-       (step->segment == Segment::kApproach &&
-        (step->p_BG - w_interaction).squaredNorm() <= r2));
+       (step->segment == Segment::kApproach && (step->p_BG - w_interaction).norm() <= radius));
   for (int l : robot_.topological_order()) {
     const auto& shapes = m.geometry[l];
     const bool exempt_link = contact && m.is_gripper[l];
-    for (const ShapeGeometry& g : shapes) {
+    for (size_t k = 0; k < shapes.size(); ++k) {
+      const ShapeGeometry& g = shapes[k];
       // Three levels: the bounding sphere against the distance field; then each covering sphere;
-      // only a covering sphere that may be within the clearance looks at the obstacles near it.
+      // only a covering sphere that may be within the clearance looks at the cubes near it.
       if (scene_.DistanceLowerBound(m.X_BL[l] * g.centre_L) > g.bounding_radius + clearance) continue;
-      const Pose X_SB = (m.X_BL[l] * g.X_LS).inverse();
-      std::optional<Eigen::Vector3d> hit;
+      const Pose X_BS = m.X_BL[l] * g.X_LS;
+      const Pose X_SB = X_BS.inverse();
+      int hit = -1;
       double hit_distance = 0;
       for (const Eigen::Vector4d& sphere : g.cover_L) {
         const Eigen::Vector3d c = m.X_BL[l] * sphere.head<3>();
         const double reach = sphere[3] + clearance;
         if (scene_.DistanceLowerBound(c) > reach) continue;
-        scene_.AnyObstacleNear(c, reach, [&](const Eigen::Vector3d& p) {
-          if (exempt_link && ((p - w_interaction).squaredNorm() <= r2 ||
-                              (p - step->p_BG).squaredNorm() <= r2)) {
+        scene_.AnyObstacleNear(c, reach, [&](int i) {
+          const Eigen::Vector3d& centre = scene_.obstacles()[i];
+          // An exempt link may touch a cube that lies wholly in the zone.
+          if (exempt_link && (CubeWithin(centre, half_edge, w_interaction, radius) ||
+                              CubeWithin(centre, half_edge, step->p_BG, radius))) {
             return false;
           }
-          const double d = g.SignedDistance(X_SB * p);
-          if (d < clearance) {
-            hit = p;
-            hit_distance = d;
-            return true;
-          }
-          return false;
+          double d = g.SignedDistance(X_SB * centre);
+          if (d >= centre_clear) return false;
+          // The centre's distance bounds the cube's from above where it is exact; else GJK.
+          if (!g.SignedDistanceIsExact() || d >= clearance) d = m.CubeDistance(l, k, X_BS, centre);
+          if (d >= clearance) return false;
+          hit = i;
+          hit_distance = m.CubeDistance(l, k, X_BS, centre);  // reported: the cube's, not the centre's
+          return true;
         });
-        if (hit) break;
+        if (hit >= 0) break;
       }
-      if (hit) {
+      if (hit >= 0) {
         v.ok = false;
         v.reason = "scene_collision";
         v.link = robot_.links()[l].name;
-        v.obstacle_B = *hit;
+        v.obstacle_B = scene_.obstacles()[hit];
+        v.distance_m = hit_distance;
         std::ostringstream msg;
         msg.precision(3);
-        msg << v.link << " is " << hit_distance * 1e3 << " mm from the scene point [" << hit->x()
-            << ", " << hit->y() << ", " << hit->z() << "] (clearance " << clearance * 1e3 << " mm)";
+        msg << v.link << " is " << hit_distance * 1e3 << " mm from the scene voxel at ["
+            << v.obstacle_B->x() << ", " << v.obstacle_B->y() << ", " << v.obstacle_B->z() << "] ("
+            << scene_.resolution_m() * 1e3 << " mm cube; clearance " << clearance * 1e3 << " mm)";
         v.detail = msg.str();
         return v;
       }

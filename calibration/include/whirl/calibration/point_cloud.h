@@ -22,6 +22,9 @@ struct PointCloud {
   int width = 0;
   int height = 1;
   std::string frame = "B";
+  /// Header comments, one line each without the marker ('#' in PCD, 'comment' in PLY): what a
+  /// file says about itself (a scene records its voxel edge here). Saved and loaded.
+  std::vector<std::string> comments;
 
   std::size_t size() const { return points.size(); }
   bool empty() const { return points.empty(); }
@@ -38,13 +41,14 @@ struct PointCloud {
 PointCloud CropToBox(const PointCloud& cloud, const Eigen::AlignedBox3f& box_m);
 
 /// Writes a binary PCD (`.pcd`) or binary PLY (`.ply`) file of pcl::PointXYZ through a temporary
-/// and a rename; organized clouds keep their width and height. Throws std::invalid_argument
+/// and a rename; organized clouds keep their width and height; `comments` go into the header.
+/// Throws std::invalid_argument
 /// naming the file for another extension, an invalid cloud or a cloud with no points, and
 /// std::runtime_error when the file cannot be written.
 void SavePointCloud(const PointCloud& cloud, const std::filesystem::path& path);
 
 /// Reads a `.pcd` or `.ply` file. The files do not record a frame: the caller names it (the lift
-/// writes clouds in B). An organized file may hold NaN points; in an unorganized one (a scene)
+/// writes clouds in B); the header's comments fill `comments`. An organized file may hold NaN points; in an unorganized one (a scene)
 /// every point must be finite. Throws std::invalid_argument naming the file for another
 /// extension, a missing or unreadable file, a cloud with no (finite) points, or non-finite points
 /// (how many, and the index of the first).

@@ -21,13 +21,18 @@ struct ShapeGeometry {
   /// Bounding sphere in the link frame.
   Eigen::Vector3d centre_L = Eigen::Vector3d::Zero();
   double bounding_radius = 0.0;
-  /// Spheres (centre in the link frame, radius) covering the shape's surface: cells of at most
-  /// kCoverCellM on the boundary of its bounding box. A filter for distance queries: a point
-  /// farther than r from every sphere is outside the shape.
+  /// Spheres (centre in the link frame, radius) covering the whole shape: the cells of at most
+  /// kCoverCellM of its bounding box, inside ones included. A filter for distance queries: every
+  /// point of the shape lies in one of the spheres, so anything farther than d + r from every
+  /// centre is farther than d from the shape.
   std::vector<Eigen::Vector4d> cover_L;
 
-  /// Signed distance (m) from p_S (in the shape frame) to the shape; negative inside.
+  /// Signed distance (m) from p_S (in the shape frame) to the shape; negative inside. Exact for
+  /// boxes, cylinders and spheres; for hulls a lower bound (see SignedDistanceIsExact).
   double SignedDistance(const Eigen::Vector3d& p_S) const;
+  /// False for convex hulls, whose SignedDistance is the largest plane distance: never above the
+  /// true distance, but below it near edges and corners.
+  bool SignedDistanceIsExact() const { return kind != CollisionShape::Kind::kConvexHull; }
 };
 
 inline constexpr double kCoverCellM = 0.05;

@@ -6,6 +6,8 @@
 /// key or a bad value is an error naming the file and the key.
 
 #include <filesystem>
+#include <set>
+#include <string>
 
 #include "whirl/twin/scene.h"
 #include "whirl/twin/screen.h"
@@ -17,6 +19,8 @@ struct DryRunConfig {
   SceneOptions scene;
   TrajectoryOptions trajectory;
   ScreenOptions screen;
+  /// The keys the file named ("scene.resolution_m", ...); the others kept their defaults.
+  std::set<std::string> given;
 };
 
 DryRunConfig LoadDryRunConfigYaml(const std::filesystem::path& path);

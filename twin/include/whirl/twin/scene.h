@@ -2,10 +2,13 @@
 /// @file The scene of the twin, from a point cloud in B: the robot's own points removed (a
 /// self-filter against the robot model at its recorded joint state, with padding), the floor
 /// removed (the robot stands on it; the screen's workspace box keeps the gripper above it), and
-/// what remains kept as obstacles at a fixed resolution (default 2 cm) with a distance field for
-/// fast clearance queries.
+/// what remains kept as occupied voxels of the grid with edge `resolution_m` (default 2 cm) whose
+/// cells are [k·res, (k+1)·res) on each axis of B. An obstacle is the whole cube of its voxel: the
+/// camera saw something somewhere inside it, so a distance to the cube never exceeds the distance
+/// to any point it saw there. A distance field over the same grid gives fast lower bounds.
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -45,50 +48,67 @@ class Scene {
   static Scene FromPoints(const std::vector<Eigen::Vector3f>& points_B, const SceneOptions& options,
                           const RobotModel* robot = nullptr, const Eigen::VectorXd* q = nullptr);
 
-  /// Obstacle voxel centres (B, m).
-  const std::vector<Eigen::Vector3d>& obstacles() const { return obstacles_; }
+  /// Edge of the voxels (m); the grid's cells are [k·res, (k+1)·res) on each axis of B.
+  double resolution_m() const { return options_.resolution_m; }
+  /// The occupied voxels' integer grid indices k, each voxel once, sorted.
+  const std::vector<Eigen::Vector3i>& voxels() const { return voxels_; }
+  /// The occupied voxels' centres (B, m), (k + ½)·res, in voxels() order.
+  const std::vector<Eigen::Vector3d>& obstacles() const { return centres_; }
+  /// Voxel i's cube in B.
+  Eigen::AlignedBox3d VoxelBox(int i) const;
   const SceneStats& stats() const { return stats_; }
   const SceneOptions& options() const { return options_; }
 
-  /// A lower bound (m) on the distance from p_B to the nearest obstacle voxel centre (from the
-  /// distance field; exact up to one voxel). Large outside the field's box.
+  /// A lower bound (m) on the distance from p_B to the nearest obstacle cube (from the distance
+  /// field; exact up to two voxel diagonals). +inf for an empty scene.
   double DistanceLowerBound(const Eigen::Vector3d& p_B) const;
 
-  /// Calls f(p_obstacle_B) for every obstacle within `radius` of p_B (and some slightly beyond);
-  /// stops early when f returns true, and then returns true.
+  /// Calls f(i) with the index of every obstacle voxel whose cube meets the axis-aligned box of
+  /// half edge `radius` around p_B (so every cube closer than `radius`, and some farther); stops
+  /// early when f returns true, and then returns true.
   template <typename F>
   bool AnyObstacleNear(const Eigen::Vector3d& p_B, double radius, F&& f) const;
 
  private:
   SceneOptions options_;
   SceneStats stats_;
-  std::vector<Eigen::Vector3d> obstacles_;
-  // Dense grid over the obstacles' box plus a margin: obstacle index + 1 (0 = free), and the
-  // squared Euclidean distance in voxels to the nearest obstacle.
-  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3i> voxels_;
+  std::vector<Eigen::Vector3d> centres_;
+  // A dense grid of the same cells as the voxels, over their index box plus a margin: cell
+  // (k - grid_lo_) holds the index + 1 of voxel k (0 = free), and a lower bound on the distance
+  // from any point of the cell to any obstacle cube. Voxels are unique, so no cell holds two.
+  Eigen::Vector3i grid_lo_ = Eigen::Vector3i::Zero();
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   std::vector<int> occupancy_;
   std::vector<float> distance_m_;
   double margin_m_ = 0.0;
 
-  bool Cell(const Eigen::Vector3d& p, Eigen::Vector3i* c) const;
+  void BuildGrid();
+  Eigen::Vector3i VoxelOf(const Eigen::Vector3d& p_B) const;
   int Index(const Eigen::Vector3i& c) const { return (c.z() * dims_.y() + c.y()) * dims_.x() + c.x(); }
 };
 
+/// The header comment that records a scene file's voxel edge ("whirl_scene resolution_m R"), and
+/// its reader: the resolution a file's comments declare, or none. Throws std::invalid_argument
+/// naming `file` when such a comment is malformed or two disagree.
+std::string SceneResolutionComment(double resolution_m);
+std::optional<double> SceneResolutionFromComments(const std::vector<std::string>& comments,
+                                                  const std::string& file);
+
 template <typename F>
 bool Scene::AnyObstacleNear(const Eigen::Vector3d& p_B, double radius, F&& f) const {
-  if (dims_.minCoeff() <= 0) return false;
-  const double res = options_.resolution_m;
-  Eigen::Vector3i lo, hi;
-  for (int a = 0; a < 3; ++a) {
-    lo[a] = std::max(0, static_cast<int>(std::floor((p_B[a] - radius - origin_[a]) / res)));
-    hi[a] = std::min(dims_[a] - 1, static_cast<int>(std::floor((p_B[a] + radius - origin_[a]) / res)));
-  }
+  if (voxels_.empty()) return false;
+  // A cube k meets the box when k·res < p + radius and (k + 1)·res > p − radius, so
+  // floor((p − radius) / res) <= k <= floor((p + radius) / res); widened by a micrometre against
+  // rounding.
+  const Eigen::Vector3d slack = Eigen::Vector3d::Constant(radius + 1e-6);
+  const Eigen::Vector3i lo = VoxelOf(p_B - slack).cwiseMax(grid_lo_) - grid_lo_;
+  const Eigen::Vector3i hi = VoxelOf(p_B + slack).cwiseMin(grid_lo_ + dims_ - Eigen::Vector3i::Ones()) - grid_lo_;
   for (int z = lo.z(); z <= hi.z(); ++z) {
     for (int y = lo.y(); y <= hi.y(); ++y) {
       for (int x = lo.x(); x <= hi.x(); ++x) {
         const int o = occupancy_[Index({x, y, z})];
-        if (o > 0 && f(obstacles_[o - 1])) return true;
+        if (o > 0 && f(o - 1)) return true;
       }
     }
   }
