@@ -33,6 +33,7 @@ add_executable(twin_tests
   twin/robot_model_test.cc
   twin/scene_test.cc
   twin/screen_test.cc
+  twin/screen_brute_force_test.cc
   twin/sim_calibration_test.cc
   twin/sim_human_test.cc
   twin/sim_view_test.cc
@@ -40,7 +41,7 @@ add_executable(twin_tests
   twin/task_test.cc
   twin/trajectory_test.cc
 )
-target_link_libraries(twin_tests PRIVATE whirl::twin GTest::gtest_main opencv_core)
+target_link_libraries(twin_tests PRIVATE whirl::twin whirl::bullet GTest::gtest_main opencv_core)
 target_compile_definitions(twin_tests PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(twin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 add_test(NAME cli.twin

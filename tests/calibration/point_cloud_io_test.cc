@@ -101,6 +101,28 @@ TEST_F(PointCloudIoTest, RoundTripsExactly) {
   EXPECT_EQ(LoadPointCloud(dir_ / "scene.pcd").points, other.points);
 }
 
+// Header comments (a scene's voxel edge) survive a save and a load, binary data intact, and
+// other programs' comments are read too.
+TEST_F(PointCloudIoTest, CommentsRoundTrip) {
+  PointCloud cloud = RandomCloud(500, 4);
+  cloud.comments = {"whirl_scene resolution_m 0.02", "made by a test"};
+  for (const char* name : {"c.pcd", "c.ply"}) {
+    SavePointCloud(cloud, dir_ / name);
+    const PointCloud back = LoadPointCloud(dir_ / name);
+    EXPECT_EQ(back.points, cloud.points) << name;
+    EXPECT_EQ(back.comments, cloud.comments) << name;
+  }
+  EXPECT_TRUE(LoadPointCloud(dir_ / "c.pcd").comments.size() == 2);
+  const auto ascii = Write("other.pcd", "# .PCD v0.7\n# from elsewhere\n" + AsciiPcd(1, 1, "0 0 1\n").substr(12));
+  EXPECT_EQ(LoadPointCloud(ascii).comments, std::vector<std::string>{"from elsewhere"});
+  const PointCloud plain = RandomCloud(3, 5);
+  SavePointCloud(plain, dir_ / "plain.ply");
+  EXPECT_TRUE(LoadPointCloud(dir_ / "plain.ply").comments.empty());
+  cloud.comments = {"two\nlines"};
+  EXPECT_THROW(SavePointCloud(cloud, dir_ / "bad.pcd"), std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "bad.pcd.tmp"));
+}
+
 TEST_F(PointCloudIoTest, OrganizedKeepsGridAndNaN) {
   const PointCloud cloud = OrganizedCloud();
   for (const char* name : {"organized.pcd", "organized.ply"}) {

@@ -70,7 +70,11 @@ struct Screen::Impl {
     return ShapeDistance(bullet[l][k].get(), ToBullet(X_BS), voxel.get(), ToBullet(X_BV));
   }
 
-  // Signed distance between two convex shapes (GJK; EPA when they overlap).
+  // A distance between two convex shapes that is never above the true one (negative when they
+  // overlap: EPA's depth). GJK (Bullet) finds a closest pair, exact on boxes but only to its
+  // tolerance on curved shapes (up to 0.08 mm above the truth on the wheels' cylinders); the
+  // gap between the shapes' support planes across that pair's direction is a distance no two of
+  // their points can beat, so the smaller of the two is returned.
   static double ShapeDistance(const btConvexShape* a, const btTransform& Xa, const btConvexShape* b,
                               const btTransform& Xb) {
     btVoronoiSimplexSolver simplex;
@@ -81,7 +85,12 @@ struct Screen::Impl {
     input.m_transformB = Xb;
     btPointCollector result;
     gjk.getClosestPoints(input, result, nullptr);
-    return result.m_hasResult ? result.m_distance : 0.0;
+    if (!result.m_hasResult) return 0.0;
+    if (result.m_distance <= 0) return result.m_distance;
+    const btVector3 n = result.m_normalOnBInWorld;  // from b towards a
+    const btVector3 a_low = Xa(a->localGetSupportingVertexWithoutMargin((-n) * Xa.getBasis()));
+    const btVector3 b_high = Xb(b->localGetSupportingVertexWithoutMargin(n * Xb.getBasis()));
+    return std::min<double>(result.m_distance, (a_low - b_high).dot(n));
   }
 
   // Bounding-sphere centres of every link's shapes in B, for the pose in X_BL.
@@ -201,8 +210,8 @@ Screen::Screen(const RobotModel& robot, const Scene& scene, const ScreenOptions&
     robot.ForwardKinematics(q, &m.X_BL);
     m.UpdateCentres();
     for (size_t p = 0; p < candidates.size(); ++p) {
-      touching[p] += m.LinkLinkDistance(candidates[p].first, candidates[p].second,
-                                        options.self_clearance_m) < options.self_clearance_m;
+      const double threshold = options.self_clearance_m - kDistanceToleranceM;
+      touching[p] += m.LinkLinkDistance(candidates[p].first, candidates[p].second, threshold) < threshold;
     }
   }
   for (size_t p = 0; p < candidates.size(); ++p) {
@@ -225,8 +234,8 @@ Verdict Screen::SelfCollisionAtCurrentPose() const {
   m.UpdateCentres();
   Verdict v;
   for (const auto& [a, b] : self_pairs_) {
-    const double d = m.LinkLinkDistance(a, b, options_.self_clearance_m);
-    if (d < options_.self_clearance_m) {
+    const double d = m.LinkLinkDistance(a, b, options_.self_clearance_m - kDistanceToleranceM);
+    if (d < options_.self_clearance_m - kDistanceToleranceM) {
       v.ok = false;
       v.reason = "self_collision";
       v.link = robot_.links()[a].name + "/" + robot_.links()[b].name;
@@ -256,7 +265,9 @@ Verdict Screen::SceneCollisionAtCurrentPose(const TrajectoryStep* step,
                                             const Eigen::Vector3d& w_interaction) const {
   const Impl& m = *impl_;
   Verdict v;
-  const double clearance = options_.clearance_m;
+  // Within a nanometre of the clearance is at the clearance: faces on the voxel grid (the base's
+  // at y = ±0.18 m) are exactly 2 cm from a cube, which rounding must not turn into a collision.
+  const double clearance = options_.clearance_m - kDistanceToleranceM;
   const double radius = options_.contact_radius_m;
   const double half_edge = scene_.resolution_m() / 2;
   // Any point of a cube is within half its diagonal of its centre, and a signed distance changes
@@ -312,7 +323,7 @@ Verdict Screen::SceneCollisionAtCurrentPose(const TrajectoryStep* step,
         msg.precision(3);
         msg << v.link << " is " << hit_distance * 1e3 << " mm from the scene voxel at ["
             << v.obstacle_B->x() << ", " << v.obstacle_B->y() << ", " << v.obstacle_B->z() << "] ("
-            << scene_.resolution_m() * 1e3 << " mm cube; clearance " << clearance * 1e3 << " mm)";
+            << scene_.resolution_m() * 1e3 << " mm cube; clearance " << options_.clearance_m * 1e3 << " mm)";
         v.detail = msg.str();
         return v;
       }

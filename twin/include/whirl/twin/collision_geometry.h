@@ -36,6 +36,9 @@ struct ShapeGeometry {
 };
 
 inline constexpr double kCoverCellM = 0.05;
+/// Distances within this of a clearance count as at the clearance (m): rounding noise, not
+/// geometry, would otherwise decide shapes that sit exactly on it.
+inline constexpr double kDistanceToleranceM = 1e-9;
 
 ShapeGeometry PrepareShape(const CollisionShape& shape);
 
