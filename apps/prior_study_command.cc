@@ -58,7 +58,7 @@ std::string CsvLine(const learner::PriorTrial& r, const twin::Task& task) {
     << (r.outcome.grasped ? 1 : 0) << ',' << twin::ToString(r.outcome.grasp_end) << ','
     << r.outcome.object_displacement << ',' << (r.success ? 1 : 0) << ",\"";
   std::string why = !r.prior_ok       ? r.prior_error
-                    : !r.executed       ? r.verdict.detail
+                    : !r.executed       ? "step " + std::to_string(r.verdict.step) + ": " + r.verdict.detail
                     : r.outcome.stopped ? "stopped: " + r.outcome.stop_reason
                                         : r.outcome.grasp_miss;
   std::replace(why.begin(), why.end(), '"', '\'');

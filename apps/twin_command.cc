@@ -210,7 +210,7 @@ void AddTwinCommands(CLI::App& app, int* exit_code) {
   }
   // ---- scene ----
   {
-    CLI::App* cmd = app.add_subcommand("scene", "Turn a cloud in B into the twin's scene: robot and floor removed, 2 cm obstacles");
+    CLI::App* cmd = app.add_subcommand("scene", "Turn a cloud in B into the twin's scene: robot and floor removed, obstacles in 2 cm voxels");
     auto cloud = std::make_shared<std::string>();
     auto urdf = std::make_shared<std::string>();
     auto joints = std::make_shared<std::string>();
@@ -230,7 +230,12 @@ void AddTwinCommands(CLI::App& app, int* exit_code) {
       PointCloud result;
       result.frame = "B";
       result.comments = {twin::SceneResolutionComment(scene.resolution_m())};
-      for (const auto& p : scene.obstacles()) result.points.push_back(p.cast<float>());
+      // Each obstacle as the two corners of the box of its points (one point when they coincide):
+      // voxelised again at the recorded resolution, they give back the same boxes.
+      for (const Eigen::AlignedBox3d& box : scene.obstacle_boxes()) {
+        result.points.push_back(box.min().cast<float>());
+        if (box.max() != box.min()) result.points.push_back(box.max().cast<float>());
+      }
       result.width = static_cast<int>(result.points.size());
       calibration::SavePointCloud(result, *out);
       const auto& s = scene.stats();
@@ -334,7 +339,10 @@ void AddTwinCommands(CLI::App& app, int* exit_code) {
         j["reason"] = v.reason;
         j["step"] = v.step;
         j["link"] = v.link;
-        if (v.obstacle_B) j["obstacle"] = {v.obstacle_B->x(), v.obstacle_B->y(), v.obstacle_B->z()};
+        if (v.obstacle_B) {  // to 0.1 mm: the scene's points are float32
+          auto mm10 = [](double x) { return std::round(x * 1e4) / 1e4; };
+          j["obstacle"] = {mm10(v.obstacle_B->x()), mm10(v.obstacle_B->y()), mm10(v.obstacle_B->z())};
+        }
         if (!v.detail.empty()) j["detail"] = v.detail;
         lines += j.dump() + "\n";
         std::printf("%5zu  %-16s %5d  %-28s %s\n", i, v.reason.c_str(), v.step, v.link.c_str(), v.detail.c_str());

@@ -29,3 +29,16 @@ target_compile_definitions(bench_physics PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOU
 add_executable(bench_whirl bench_whirl.cc)
 target_link_libraries(bench_whirl PRIVATE whirl::learner opencv_core)
 target_compile_definitions(bench_whirl PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The screen side by side with FCL (issue 16): FCL and octomap are for this benchmark only, never a
+# dependency of the library; without them it is not built.
+find_package(fcl QUIET)
+find_package(octomap QUIET)
+if(fcl_FOUND AND octomap_FOUND)
+  add_executable(bench_screen_fcl bench_screen_fcl.cc)
+  target_link_libraries(bench_screen_fcl PRIVATE whirl::twin whirl::calibration fcl ${OCTOMAP_LIBRARIES})
+  target_include_directories(bench_screen_fcl SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  target_compile_definitions(bench_screen_fcl PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+else()
+  message(STATUS "FCL or octomap not found (libfcl-dev, liboctomap-dev): bench_screen_fcl is not built")
+endif()

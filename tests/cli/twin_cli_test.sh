@@ -65,13 +65,14 @@ printf 'joint_lift: 0.6\njoint_arm: 0.1\n' > "$work/start16.yaml"
 echo '{"psi": [0.3, -0.75, 1.0, 0.3, -0.70, 1.0, 0.3, -0.65, 1.0, 0, 0, 0, 1]}' > "$work/s16.jsonl"
 for s in A B; do
   expect_code 0 "dry-run issue 16 scene $s" -- "$whirl" dry-run --scene "$work/$s.ply" --start "$work/start16.yaml" --samples "$work/s16.jsonl" --out "$work/v16$s.jsonl"
-  expect_text "$work/v16$s.jsonl" '"ok":false,"reason":"scene_collision","step":0,"link":"link_gripper_finger_left","obstacle":[0.01,-0.49,0.79]' "scene $s: the 1 cm obstacle at step 0"
+  expect_text "$work/v16$s.jsonl" '"ok":false,"reason":"scene_collision","step":0,"link":"link_gripper_finger_left","obstacle":[0.019,-0.484,0.7894]' "scene $s: the 1 cm obstacle at step 0"
+  expect_text "$work/v16$s.jsonl" 'link_gripper_finger_left is 10 mm from what the camera saw' "scene $s: the distance"
 done
 # A scene file keeps its voxel edge: made at 5 cm, dry-run screens 5 cm cubes, and a config that
 # asks for another edge is refused by name.
 expect_code 0 "scene at 5 cm" -- "$whirl" scene --cloud "$work/cloud.pcd" --joints "$work/joints.yaml" --resolution 0.05 --out "$work/scene5.pcd"
 expect_code 0 "dry-run a 5 cm scene" -- "$whirl" dry-run --scene "$work/scene5.pcd" --start "$work/joints.yaml" --prior "$work/prior.yaml" --count 30 --sigma 1 --out "$work/v5.jsonl"
-expect_text "$work/v5.jsonl" "50 mm cube" "the file's 5 cm voxels are screened"
+expect_text "$work/v5.jsonl" "in a 50 mm voxel" "the file's 5 cm voxels are screened"
 printf 'scene:\n  resolution_m: 0.02\n' > "$work/res2.yaml"
 expect_code 2 "dry-run with another voxel edge" -- "$whirl" dry-run --scene "$work/scene5.pcd" --config "$work/res2.yaml" --samples "$work/s16.jsonl" --out "$work/x.jsonl"
 expect_text "$work/err" "scene5.pcd was made with 0.050000 m voxels but" "resolution conflict named"

@@ -37,7 +37,8 @@ TEST(SceneTest, DistanceFieldIsALowerBoundWithinTwoVoxels) {
       truth = std::min(truth, scene.VoxelBox(k).exteriorDistance(p));
     }
     const double bound = scene.DistanceLowerBound(p);
-    // A bound on the distance to the nearest cube, never above it; loose by at most the
+    // A bound on the distance to the nearest cube (so to every obstacle box in one), never above
+    // it; loose by at most the
     // quantisation of the query and the obstacle (two half diagonals) plus a voxel edge (the
     // nearest cube by centre is not always the nearest by face).
     EXPECT_LE(bound, truth + 1e-9);
@@ -101,6 +102,38 @@ TEST(SceneTest, AnObstacleNextToAnotherIsKept) {
   };
   EXPECT_EQ(near(a).size(), 1u);
   EXPECT_EQ(near(b).size(), 2u);
+}
+
+// An obstacle is the box of the points in its voxel, inside the voxel's cube; the box's two
+// corners, voxelised again (as `whirl scene` writes them and `whirl dry-run` reads them), give
+// back the same boxes.
+TEST(SceneTest, ObstaclesAreTheBoxesOfWhatWasSeen) {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 3000; ++i) pts.emplace_back(0.3 * U(rng), 0.3 * U(rng), 1 + 0.3 * U(rng));
+  const Scene scene = Scene::FromPoints(pts, {});
+  const double res = scene.resolution_m();
+  std::vector<Eigen::AlignedBox3d> truth(scene.voxels().size());
+  for (const auto& p : pts) {
+    const Eigen::Vector3i k = (p.cast<double>() / res).array().floor().cast<int>();
+    const auto it = std::lower_bound(scene.voxels().begin(), scene.voxels().end(), k, [](const auto& a, const auto& b) {
+      return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+    });
+    ASSERT_TRUE(it != scene.voxels().end() && *it == k);
+    truth[it - scene.voxels().begin()].extend(p.cast<double>());
+  }
+  std::vector<Eigen::Vector3f> corners;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const Eigen::AlignedBox3d& box = scene.obstacle_boxes()[i];
+    EXPECT_TRUE(box.isApprox(truth[i])) << i;
+    EXPECT_TRUE(scene.VoxelBox(static_cast<int>(i)).contains(box)) << i;
+    corners.push_back(box.min().cast<float>());
+    corners.push_back(box.max().cast<float>());
+  }
+  const Scene again = Scene::FromPoints(corners, {});
+  ASSERT_EQ(again.voxels(), scene.voxels());
+  for (size_t i = 0; i < truth.size(); ++i) EXPECT_TRUE(again.obstacle_boxes()[i].isApprox(scene.obstacle_boxes()[i]));
 }
 
 // Adding points only ever adds voxels.

@@ -1,5 +1,5 @@
 // The screen against brute force (issue 16; style.md 13): on thousands of seeded random scenes
-// and configurations of the Stretch, its verdict equals checking every obstacle cube against
+// and configurations of the Stretch, its verdict equals checking every obstacle box against
 // every collision shape with an exact distance of its own (boxes and spheres in closed form,
 // the wheels' cylinders by GJK), and every self-collision pair with GJK, with no culling at all;
 // adding obstacles never makes it more permissive.
@@ -84,6 +84,10 @@ struct Box {
 double SegmentDistance(const Vector3d& p1, const Vector3d& q1, const Vector3d& p2, const Vector3d& q2) {
   const Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
   const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  // Degenerate segments (edges of a box with no extent along an axis) are points.
+  if (a < 1e-24 && e < 1e-24) return r.norm();
+  if (a < 1e-24) return (p1 - (p2 + d2 * std::clamp(f / e, 0.0, 1.0))).norm();
+  if (e < 1e-24) return ((p1 + d1 * std::clamp(-d1.dot(r) / a, 0.0, 1.0)) - p2).norm();
   const double c = d1.dot(r), b = d1.dot(d2), denom = a * e - b * b;
   double s = denom > 1e-18 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
   double t = (b * s + f) / e;
@@ -174,7 +178,7 @@ class ScreenBruteForceTest : public ::testing::Test {
   }
 
   // Points near the robot's shapes at q (a random face point pushed out by -1..+8 cm), and one in
-  // five anywhere within 30 cm of a shape: many cubes fall near the clearance, in every direction.
+  // five anywhere within 30 cm of a shape: many obstacles fall near the clearance, in every direction.
   std::vector<Eigen::Vector3f> PointsNear(const Eigen::VectorXd& q, int n) {
     const std::vector<Pose> X_BL = robot_.ForwardKinematics(q);
     std::vector<Box> boxes;
@@ -193,13 +197,18 @@ class ScreenBruteForceTest : public ::testing::Test {
         p[axis] = (U_(rng_) < 0.5 ? -1 : 1) * (b.half[axis] + Uniform(-0.01, 0.08));
         p_B = b.X_BS * p;
       }
-      if (p_B.z() > 0.05) pts.push_back(p_B.cast<float>());
+      // A patch of 1-8 points within 1.5 cm: obstacle boxes of every extent, points to whole cubes.
+      const int patch = 1 + static_cast<int>(U_(rng_) * 8);
+      for (int j = 0; j < patch; ++j) {
+        const Vector3d q_B = p_B + (j == 0 ? 0.0 : 0.015) * Vector3d(Uniform(-1, 1), Uniform(-1, 1), Uniform(-1, 1));
+        if (q_B.z() > 0.05) pts.push_back(q_B.cast<float>());
+      }
     }
     return pts;
   }
 
   // A random contact context: none, the approach's last stretch, or the contact proper, with
-  // w_interaction within 12 cm of the grasp centre.
+  // w_interaction within 8 cm of the grasp centre.
   struct Context {
     std::optional<TrajectoryStep> step;
     Vector3d w_interaction = Vector3d::Zero();
@@ -213,37 +222,37 @@ class ScreenBruteForceTest : public ::testing::Test {
     s.p_BG = ik_.GraspOf(q).p_BG;
     s.segment = u < 2.0 / 3 ? Segment::kApproach : Segment::kInteraction;
     s.contact_allowed = s.segment == Segment::kInteraction;
-    c.w_interaction = s.p_BG + 0.12 * Uniform(0, 1) * Vector3d(Uniform(-1, 1), Uniform(-1, 1), Uniform(-1, 1)).normalized();
+    c.w_interaction = s.p_BG + 0.08 * Uniform(0, 1) * Vector3d(Uniform(-1, 1), Uniform(-1, 1), Uniform(-1, 1)).normalized();
     c.step = s;
     return c;
   }
 
   // ---- the brute force ----
 
-  // The first link, in the screen's (topological) order, within the clearance of any cube it may
-  // not touch, and every such cube's index; -1 when none.
+  // The first link, in the screen's (topological) order, within the clearance of any obstacle box
+  // it may not touch, and every such obstacle's index; -1 when none.
   std::pair<int, std::set<int>> SceneBruteForce(const Scene& scene, const ScreenOptions& o,
                                                 const Eigen::VectorXd& q, const Context& c) const {
     const std::vector<Pose> X_BL = robot_.ForwardKinematics(q);
-    const double h = scene.resolution_m() / 2, r = o.contact_radius_m;
+    const double r = o.contact_radius_m;
     const bool contact = c.step && (c.step->contact_allowed ||
                                     (c.step->segment == Segment::kApproach && (c.step->p_BG - c.w_interaction).norm() <= r));
-    auto inside_ball = [&](const Vector3d& centre, const Vector3d& p) {
-      double far2 = 0;  // the cube's farthest corner from p
-      for (int k = 0; k < 3; ++k) far2 += std::pow(std::abs(centre[k] - p[k]) + h, 2);
+    auto inside_ball = [&](const Eigen::AlignedBox3d& box, const Vector3d& p) {
+      double far2 = 0;  // the box's farthest corner from p
+      for (int k = 0; k < 3; ++k) far2 += std::pow(std::max(std::abs(box.min()[k] - p[k]), std::abs(box.max()[k] - p[k])), 2);
       return far2 <= r * r;
     };
     for (int l : robot_.topological_order()) {
       std::set<int> hits;
       for (const Posed& shape : LinkShapes(X_BL, l)) {
         for (int i = 0; i < static_cast<int>(scene.voxels().size()); ++i) {
-          const Vector3d centre = scene.VoxelBox(i).center();
-          if (contact && is_gripper_[l] && (inside_ball(centre, c.w_interaction) || inside_ball(centre, c.step->p_BG))) {
+          const Eigen::AlignedBox3d& box = scene.obstacle_boxes()[i];
+          if (contact && is_gripper_[l] && (inside_ball(box, c.w_interaction) || inside_ball(box, c.step->p_BG))) {
             continue;
           }
           Pose X_BV = Pose::Identity();
-          X_BV.translation() = centre;
-          if (CubeDistance(shape, {Vector3d::Constant(h), X_BV}) < o.clearance_m - kDistanceToleranceM) hits.insert(i);
+          X_BV.translation() = box.center();
+          if (CubeDistance(shape, {box.sizes() / 2, X_BV}) < o.clearance_m - kDistanceToleranceM) hits.insert(i);
         }
       }
       if (!hits.empty()) return {l, hits};
@@ -284,13 +293,15 @@ class ScreenBruteForceTest : public ::testing::Test {
     return out.m_hasResult ? out.m_distance : 0.0;
   }
 
-  // A shape's distance to a cube: boxes by features, spheres in closed form, cylinders by GJK.
+  // A shape's distance to an obstacle box: boxes by features, spheres in closed form, cylinders
+  // by GJK (the obstacle given a micrometre where it has no extent, as the screen does).
   static double CubeDistance(const Posed& p, const Box& cube) {
     switch (p.shape.kind) {
       case CollisionShape::Kind::kBox: return BoxBoxDistance(p.Bounds(), cube);
       case CollisionShape::Kind::kSphere: return cube.PointDistance(p.X_BS.translation()) - p.shape.size.x();
       default: {
-        btBoxShape voxel(btVector3(cube.half.x(), cube.half.y(), cube.half.z()));
+        const Vector3d h = cube.half.cwiseMax(1e-6);
+        btBoxShape voxel(btVector3(h.x(), h.y(), h.z()));
         voxel.setMargin(0);
         return Gjk(*BulletShape(p.shape), p.X_BS, voxel, cube.X_BS);
       }
@@ -355,9 +366,16 @@ TEST_F(ScreenBruteForceTest, SceneVerdictEqualsBruteForce) {
     so.resolution_m = std::array{0.01, 0.02, 0.02, 0.03}[trial % 4];
     ScreenOptions o;
     o.clearance_m = std::array{0.0, 0.01, 0.02, 0.02, 0.04}[trial % 5];
-    const Scene scene = Scene::FromPoints(PointsNear(q, 1 + static_cast<int>(U_(rng_) * 6)), so);
-    const Screen screen(robot_, scene, o);
     const Context c = RandomContext(q);
+    std::vector<Eigen::Vector3f> points = PointsNear(q, 1 + static_cast<int>(U_(rng_) * 6));
+    if (c.step) {  // and something to touch around the grasp centre, inside the zone and out
+      for (int j = 0; j < 6; ++j) {
+        const Vector3d p = c.step->p_BG + Uniform(0.0, 0.12) * Vector3d(Uniform(-1, 1), Uniform(-1, 1), Uniform(-1, 1)).normalized();
+        if (p.z() > 0.05) points.push_back(p.cast<float>());
+      }
+    }
+    const Scene scene = Scene::FromPoints(points, so);
+    const Screen screen(robot_, scene, o);
     const TrajectoryStep* step = c.step ? &*c.step : nullptr;
     // The scene part alone: the self-collision verdict comes first in CheckConfiguration.
     const Screen self_only(robot_, empty, o);
@@ -366,11 +384,14 @@ TEST_F(ScreenBruteForceTest, SceneVerdictEqualsBruteForce) {
     const auto [link, hits] = SceneBruteForce(scene, o, q, c);
     ASSERT_EQ(v.ok, link < 0) << "trial " << trial << ": screen " << v.reason << " " << v.detail << "; brute force "
                               << (link < 0 ? "clear" : robot_.links()[link].name);
-    if (link < 0) {
-      ++clear;
+    if (c.step) {  // does the contact zone change the brute force's answer here?
       ScreenOptions none = o;
       none.contact_radius_m = 0;
-      exempted += c.step && !SceneBruteForce(scene, none, q, c).second.empty();
+      const auto [link0, hits0] = SceneBruteForce(scene, none, q, c);
+      exempted += link0 != link || hits0 != hits;
+    }
+    if (link < 0) {
+      ++clear;
       continue;
     }
     ++collisions;
@@ -381,7 +402,7 @@ TEST_F(ScreenBruteForceTest, SceneVerdictEqualsBruteForce) {
       if ((scene.obstacles()[i] - *v.obstacle_B).norm() < 1e-9) named = i;
     }
     EXPECT_TRUE(hits.count(named)) << "trial " << trial << ": the named voxel is not within the clearance";
-    // The cube is in the clearance, its centre not: the case issue 16's second part is about.
+    // The box is in the clearance, its centre not: the case issue 16's second part is about.
     const std::vector<Pose> X_BL = robot_.ForwardKinematics(q);
     double centre_distance = std::numeric_limits<double>::infinity();
     for (const Posed& p : LinkShapes(X_BL, link)) {
@@ -395,8 +416,8 @@ TEST_F(ScreenBruteForceTest, SceneVerdictEqualsBruteForce) {
   EXPECT_GT(collisions, 300);
   EXPECT_GT(clear, 150);
   EXPECT_GT(near_misses, 30);
-  EXPECT_GT(exempted, 10);
-  std::printf("scene: %d collisions (%d with the centre outside the clearance), %d clear (%d thanks to the contact zone)\n",
+  EXPECT_GT(exempted, 30);
+  std::printf("scene: %d collisions (%d with the centre outside the clearance), %d clear; the contact zone changed %d\n",
               collisions, near_misses, clear, exempted);
 }
 

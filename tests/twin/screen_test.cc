@@ -199,10 +199,11 @@ TEST_F(ScreenTest, AnObstacleNextToAnotherStillStopsTheFinger) {
     EXPECT_EQ(v.step, 0);
     EXPECT_EQ(v.link, "link_gripper_finger_left");
     ASSERT_TRUE(v.obstacle_B);
-    // The voxel holding (0.019, -0.484, 0.7894): [0, 0.02] x [-0.5, -0.48] x [0.78, 0.8].
-    EXPECT_NEAR(v.obstacle_B->x(), 0.01, 1e-9);
-    EXPECT_NEAR(v.obstacle_B->y(), -0.49, 1e-9);
-    EXPECT_NEAR(v.obstacle_B->z(), 0.79, 1e-9);
+    // The point itself (the box of the one point in its voxel), 1 cm from the finger.
+    EXPECT_NEAR(v.obstacle_B->x(), 0.019, 1e-6);
+    EXPECT_NEAR(v.obstacle_B->y(), -0.484, 1e-6);
+    EXPECT_NEAR(v.obstacle_B->z(), 0.7894, 1e-6);
+    EXPECT_NEAR(*v.distance_m, 0.01, 1e-4);
   }
 }
 
@@ -220,10 +221,12 @@ class ProbeTest : public ::testing::Test {
     for (int i = 0; i < 5; ++i) q[probe_.joints()[probe_.JointIndex(names[i])].q_index] = values[i];
     return q;
   }
-  // One voxel: the 2 cm cube [0.2, 0.22] x [y0, y0 + 0.02] x [1 + z0, 1 + z0 + 0.02] (a metre up,
-  // clear of the floor band).
+  // One voxel filled with what the camera saw: points at the 2 cm cube's lower corner and just
+  // inside its upper one, [0.2, 0.2199] x [y0, y0 + 0.0199] x [1 + z0, 1 + z0 + 0.0199] (a metre
+  // up, clear of the floor band).
   static Scene OneVoxel(double y0, double z0) {
-    return Scene::FromPoints({Eigen::Vector3f(0.21f, static_cast<float>(y0 + 0.01), static_cast<float>(1 + z0 + 0.01))}, {});
+    const Eigen::Vector3d lo(0.2, y0, 1 + z0);
+    return Scene::FromPoints({lo.cast<float>(), (lo + Eigen::Vector3d::Constant(0.0199)).cast<float>()}, {});
   }
   static constexpr double kUp = 1.0;
   Verdict Check(const Scene& scene, const Eigen::VectorXd& q) const {
@@ -268,10 +271,11 @@ TEST_F(ProbeTest, FaceEdgeAndCornerGaps) {
 TEST_F(ProbeTest, TurnedProbeAgainstSampledDistance) {
   const Scene scene = OneVoxel(0.0, 0.0);
   const Eigen::Vector3d centre(0.21, 0.01, kUp + 0.01);
+  const Eigen::AlignedBox3d seen = scene.obstacle_boxes().at(0);
   const ShapeGeometry g = PrepareShape(probe_.links()[probe_.LinkIndex("probe")].collisions[0]);
   std::mt19937_64 rng(160);
   std::uniform_real_distribution<double> U(-1, 1);
-  const double step = 0.02 / 40, slack = 0.5 * step * std::sqrt(3.0);
+  const double step = 0.0199 / 40, slack = 0.5 * step * std::sqrt(3.0);
   int hits = 0, clears = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const double yaw = U(rng) * M_PI, roll = U(rng) * M_PI;
@@ -285,7 +289,7 @@ TEST_F(ProbeTest, TurnedProbeAgainstSampledDistance) {
     for (int i = 0; i <= 40; ++i)
       for (int j = 0; j <= 40; ++j)
         for (int k = 0; k <= 40; ++k) {
-          const Eigen::Vector3d c = Eigen::Vector3d(0.2 + i * step, j * step, kUp + k * step);
+          const Eigen::Vector3d c = seen.min() + Eigen::Vector3d(i, j, k) * step;
           sampled = std::min(sampled, g.SignedDistance(X_SB * c));
         }
     const Verdict v = Check(scene, q);

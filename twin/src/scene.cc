@@ -160,7 +160,13 @@ Scene Scene::FromPoints(const std::vector<Eigen::Vector3f>& points_B, const Scen
   std::optional<RobotPointFilter> on_robot;
   if (robot != nullptr) on_robot.emplace(*robot, *q, options.self_filter_padding_m);
 
-  std::unordered_map<long long, std::pair<Eigen::Vector3i, int>> counts;  // key -> (voxel, points)
+  // Per voxel: its index, how many points fell in it, and their box.
+  struct Voxel {
+    Eigen::Vector3i k;
+    int count = 0;
+    Eigen::AlignedBox3d seen;
+  };
+  std::unordered_map<long long, Voxel> voxels;
   for (size_t i = 0; i < points_B.size(); ++i) {
     const Eigen::Vector3d p = points_B[i].cast<double>();
     if (!p.allFinite()) {
@@ -185,18 +191,23 @@ Scene Scene::FromPoints(const std::vector<Eigen::Vector3f>& points_B, const Scen
           << kMaxVoxelIndex * options.resolution_m << " m from the base";
       throw std::invalid_argument(msg.str());
     }
-    auto [it, inserted] = counts.try_emplace(VoxelKey(k), k, 0);
-    ++it->second.second;
+    Voxel& v = voxels[VoxelKey(k)];
+    v.k = k;
+    ++v.count;
+    v.seen.extend(p);
   }
-  for (const auto& [key, voxel] : counts) {
-    if (voxel.second >= options.min_points_per_voxel) scene.voxels_.push_back(voxel.first);
+  std::vector<const Voxel*> kept;
+  for (const auto& [key, voxel] : voxels) {
+    if (voxel.count >= options.min_points_per_voxel) kept.push_back(&voxel);
   }
   // Deterministic order (the map's is not).
-  std::sort(scene.voxels_.begin(), scene.voxels_.end(), [](const auto& a, const auto& b) {
-    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  std::sort(kept.begin(), kept.end(), [](const Voxel* a, const Voxel* b) {
+    return std::lexicographical_compare(a->k.data(), a->k.data() + 3, b->k.data(), b->k.data() + 3);
   });
-  for (const Eigen::Vector3i& k : scene.voxels_) {
-    scene.centres_.push_back((k.cast<double>().array() + 0.5) * options.resolution_m);
+  for (const Voxel* v : kept) {
+    scene.voxels_.push_back(v->k);
+    scene.seen_.push_back(v->seen);
+    scene.centres_.push_back(v->seen.center());
   }
   scene.stats_.obstacle_voxels = static_cast<int>(scene.voxels_.size());
   if (!scene.voxels_.empty()) scene.BuildGrid();

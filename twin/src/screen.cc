@@ -59,15 +59,16 @@ struct Screen::Impl {
   int q_base_x = -1, q_lift = -1;
   std::vector<int> q_arm;
   mutable std::vector<Pose> X_BL;
-  // The scene's voxel, a cube centred at its frame's origin.
-  std::unique_ptr<btBoxShape> voxel;
-
-  // Distance from link l's shape k (pose X_BS) to the scene voxel centred at c_B (GJK; negative
-  // when they overlap).
-  double CubeDistance(int l, size_t k, const Pose& X_BS, const Eigen::Vector3d& c_B) const {
+  // Distance from link l's shape k (pose X_BS) to an axis-aligned box of the scene (GJK, made a
+  // lower bound; negative when they overlap). A box of no extent along an axis (one point, a
+  // surface seen square-on) is given a micrometre there, which GJK needs and safety allows.
+  double BoxDistance(int l, size_t k, const Pose& X_BS, const Eigen::AlignedBox3d& box_B) const {
+    const Eigen::Vector3d h = (box_B.sizes() / 2).cwiseMax(1e-6);
+    btBoxShape box(btVector3(h.x(), h.y(), h.z()));
+    box.setMargin(0.0);
     Pose X_BV = Pose::Identity();
-    X_BV.translation() = c_B;
-    return ShapeDistance(bullet[l][k].get(), ToBullet(X_BS), voxel.get(), ToBullet(X_BV));
+    X_BV.translation() = box_B.center();
+    return ShapeDistance(bullet[l][k].get(), ToBullet(X_BS), &box, ToBullet(X_BV));
   }
 
   // A distance between two convex shapes that is never above the true one (negative when they
@@ -157,9 +158,6 @@ Screen::Screen(const RobotModel& robot, const Scene& scene, const ScreenOptions&
   for (int l = 0; l < num_links; ++l) {
     for (const CollisionShape& s : robot.links()[l].collisions) m.bullet[l].push_back(MakeBulletShape(s));
   }
-  const double h = scene.resolution_m() / 2;
-  m.voxel = std::make_unique<btBoxShape>(btVector3(h, h, h));
-  m.voxel->setMargin(0.0);
   m.X_BL.resize(num_links);
   m.centres_B.resize(num_links);
   for (int l = 0; l < num_links; ++l) m.centres_B[l].resize(m.geometry[l].size());
@@ -229,6 +227,17 @@ Verdict Screen::CheckConfiguration(const Eigen::VectorXd& q, const TrajectorySte
   return SceneCollisionAtCurrentPose(step, w_interaction);
 }
 
+Verdict Screen::CheckSelfCollision(const Eigen::VectorXd& q) const {
+  robot_.ForwardKinematics(q, &impl_->X_BL);
+  return SelfCollisionAtCurrentPose();
+}
+
+Verdict Screen::CheckSceneCollision(const Eigen::VectorXd& q, const TrajectoryStep* step,
+                                    const Eigen::Vector3d& w_interaction) const {
+  robot_.ForwardKinematics(q, &impl_->X_BL);
+  return SceneCollisionAtCurrentPose(step, w_interaction);
+}
+
 Verdict Screen::SelfCollisionAtCurrentPose() const {
   const Impl& m = *impl_;
   m.UpdateCentres();
@@ -253,9 +262,9 @@ Verdict Screen::SelfCollisionAtCurrentPose() const {
 
 namespace {
 
-// Whether the cube lies wholly within `radius` of p (its farthest corner does).
-bool CubeWithin(const Eigen::Vector3d& centre, double half_edge, const Eigen::Vector3d& p, double radius) {
-  const Eigen::Vector3d far = (centre - p).cwiseAbs().array() + half_edge;
+// Whether the box lies wholly within `radius` of p (its farthest corner does).
+bool BoxWithin(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& p, double radius) {
+  const Eigen::Vector3d far = (box.center() - p).cwiseAbs() + box.sizes() / 2;
   return far.squaredNorm() <= radius * radius;
 }
 
@@ -269,10 +278,6 @@ Verdict Screen::SceneCollisionAtCurrentPose(const TrajectoryStep* step,
   // at y = ±0.18 m) are exactly 2 cm from a cube, which rounding must not turn into a collision.
   const double clearance = options_.clearance_m - kDistanceToleranceM;
   const double radius = options_.contact_radius_m;
-  const double half_edge = scene_.resolution_m() / 2;
-  // Any point of a cube is within half its diagonal of its centre, and a signed distance changes
-  // by at most the distance moved: a shape farther than this from a centre is clear of its cube.
-  const double centre_clear = clearance + half_edge * std::sqrt(3.0);
   // The contact zone applies at the end of segment 2 (the approach's last contact_radius_m,
   // where the fingers must come close to the object) and throughout segment 3.
   const bool contact =
@@ -285,7 +290,7 @@ Verdict Screen::SceneCollisionAtCurrentPose(const TrajectoryStep* step,
     for (size_t k = 0; k < shapes.size(); ++k) {
       const ShapeGeometry& g = shapes[k];
       // Three levels: the bounding sphere against the distance field; then each covering sphere;
-      // only a covering sphere that may be within the clearance looks at the cubes near it.
+      // only a covering sphere that may be within the clearance looks at the obstacles near it.
       if (scene_.DistanceLowerBound(m.X_BL[l] * g.centre_L) > g.bounding_radius + clearance) continue;
       const Pose X_BS = m.X_BL[l] * g.X_LS;
       const Pose X_SB = X_BS.inverse();
@@ -296,19 +301,20 @@ Verdict Screen::SceneCollisionAtCurrentPose(const TrajectoryStep* step,
         const double reach = sphere[3] + clearance;
         if (scene_.DistanceLowerBound(c) > reach) continue;
         scene_.AnyObstacleNear(c, reach, [&](int i) {
-          const Eigen::Vector3d& centre = scene_.obstacles()[i];
-          // An exempt link may touch a cube that lies wholly in the zone.
-          if (exempt_link && (CubeWithin(centre, half_edge, w_interaction, radius) ||
-                              CubeWithin(centre, half_edge, step->p_BG, radius))) {
+          const Eigen::AlignedBox3d& box = scene_.obstacle_boxes()[i];
+          // An exempt link may touch a box that lies wholly in the zone.
+          if (exempt_link && (BoxWithin(box, w_interaction, radius) || BoxWithin(box, step->p_BG, radius))) {
             return false;
           }
-          double d = g.SignedDistance(X_SB * centre);
-          if (d >= centre_clear) return false;
-          // The centre's distance bounds the cube's from above where it is exact; else GJK.
-          if (!g.SignedDistanceIsExact() || d >= clearance) d = m.CubeDistance(l, k, X_BS, centre);
+          // A signed distance changes by at most the distance moved, and every point of the box is
+          // within half its diagonal of its centre: d bounds the box's distance from both sides,
+          // d - half diagonal <= distance <= d (the upper bound where d is exact).
+          double d = g.SignedDistance(X_SB * box.center());
+          if (d - box.diagonal().norm() / 2 >= clearance) return false;
+          if (!g.SignedDistanceIsExact() || d >= clearance) d = m.BoxDistance(l, k, X_BS, box);
           if (d >= clearance) return false;
           hit = i;
-          hit_distance = m.CubeDistance(l, k, X_BS, centre);  // reported: the cube's, not the centre's
+          hit_distance = m.BoxDistance(l, k, X_BS, box);  // reported: the box's, not the centre's
           return true;
         });
         if (hit >= 0) break;
@@ -321,9 +327,15 @@ Verdict Screen::SceneCollisionAtCurrentPose(const TrajectoryStep* step,
         v.distance_m = hit_distance;
         std::ostringstream msg;
         msg.precision(3);
-        msg << v.link << " is " << hit_distance * 1e3 << " mm from the scene voxel at ["
-            << v.obstacle_B->x() << ", " << v.obstacle_B->y() << ", " << v.obstacle_B->z() << "] ("
-            << scene_.resolution_m() * 1e3 << " mm cube; clearance " << options_.clearance_m * 1e3 << " mm)";
+        const Eigen::Vector3d size = scene_.obstacle_boxes()[hit].sizes() * 1e3;
+        msg << v.link << " is " << hit_distance * 1e3 << " mm from what the camera saw at ["
+            << v.obstacle_B->x() << ", " << v.obstacle_B->y() << ", " << v.obstacle_B->z() << "] (";
+        if (size.maxCoeff() < 0.05) {
+          msg << "a point";
+        } else {
+          msg << "a " << size.x() << " x " << size.y() << " x " << size.z() << " mm box";
+        }
+        msg << " in a " << scene_.resolution_m() * 1e3 << " mm voxel; clearance " << options_.clearance_m * 1e3 << " mm)";
         v.detail = msg.str();
         return v;
       }

@@ -3,9 +3,9 @@
 /// self-filter against the robot model at its recorded joint state, with padding), the floor
 /// removed (the robot stands on it; the screen's workspace box keeps the gripper above it), and
 /// what remains kept as occupied voxels of the grid with edge `resolution_m` (default 2 cm) whose
-/// cells are [k·res, (k+1)·res) on each axis of B. An obstacle is the whole cube of its voxel: the
-/// camera saw something somewhere inside it, so a distance to the cube never exceeds the distance
-/// to any point it saw there. A distance field over the same grid gives fast lower bounds.
+/// cells are [k·res, (k+1)·res) on each axis of B. An obstacle is the box of the points the camera
+/// measured in its voxel (within the voxel's cube): a distance to it never exceeds the distance to
+/// any of those points. A distance field over the same grid gives fast lower bounds.
 
 #include <optional>
 #include <string>
@@ -52,20 +52,23 @@ class Scene {
   double resolution_m() const { return options_.resolution_m; }
   /// The occupied voxels' integer grid indices k, each voxel once, sorted.
   const std::vector<Eigen::Vector3i>& voxels() const { return voxels_; }
-  /// The occupied voxels' centres (B, m), (k + ½)·res, in voxels() order.
+  /// The obstacles, in voxels() order: the box (B, m) of the points measured in each voxel, and
+  /// its centre. Each box lies within its voxel's cube; one point gives a box of no extent.
+  const std::vector<Eigen::AlignedBox3d>& obstacle_boxes() const { return seen_; }
   const std::vector<Eigen::Vector3d>& obstacles() const { return centres_; }
-  /// Voxel i's cube in B.
+  /// Voxel i's cube in B (the cell its obstacle box lies in).
   Eigen::AlignedBox3d VoxelBox(int i) const;
   const SceneStats& stats() const { return stats_; }
   const SceneOptions& options() const { return options_; }
 
-  /// A lower bound (m) on the distance from p_B to the nearest obstacle cube (from the distance
-  /// field; exact up to two voxel diagonals). +inf for an empty scene.
+  /// A lower bound (m) on the distance from p_B to the nearest obstacle voxel's cube, and so to
+  /// every obstacle box (from the distance field; exact up to two voxel diagonals). +inf for an
+  /// empty scene.
   double DistanceLowerBound(const Eigen::Vector3d& p_B) const;
 
   /// Calls f(i) with the index of every obstacle voxel whose cube meets the axis-aligned box of
-  /// half edge `radius` around p_B (so every cube closer than `radius`, and some farther); stops
-  /// early when f returns true, and then returns true.
+  /// half edge `radius` around p_B (so every obstacle closer than `radius`, and some farther);
+  /// stops early when f returns true, and then returns true.
   template <typename F>
   bool AnyObstacleNear(const Eigen::Vector3d& p_B, double radius, F&& f) const;
 
@@ -73,6 +76,7 @@ class Scene {
   SceneOptions options_;
   SceneStats stats_;
   std::vector<Eigen::Vector3i> voxels_;
+  std::vector<Eigen::AlignedBox3d> seen_;
   std::vector<Eigen::Vector3d> centres_;
   // A dense grid of the same cells as the voxels, over their index box plus a margin: cell
   // (k - grid_lo_) holds the index + 1 of voxel k (0 = free), and a lower bound on the distance

@@ -73,6 +73,10 @@ class Screen {
   /// gives the contact-zone context (nullptr: no contact allowed).
   Verdict CheckConfiguration(const Eigen::VectorXd& q, const TrajectoryStep* step,
                              const Eigen::Vector3d& w_interaction) const;
+  /// Each half of CheckConfiguration alone (forward kinematics included).
+  Verdict CheckSelfCollision(const Eigen::VectorXd& q) const;
+  Verdict CheckSceneCollision(const Eigen::VectorXd& q, const TrajectoryStep* step,
+                              const Eigen::Vector3d& w_interaction) const;
 
   /// Pairs of link indices checked for self-collision.
   const std::vector<std::pair<int, int>>& self_pairs() const { return self_pairs_; }

@@ -1,0 +1,60 @@
+#pragma once
+// The screen's benchmark scene, shared by bench_screen and bench_screen_fcl so both measure the
+// same thing: a 640x480 depth frame of the synthetic kitchen lifted into B and voxelised at 2 cm,
+// the default Stretch at lift 0.6 m, arm 0.1 m, and the trajectories of 30 residuals (seed 1)
+// drawn around a drawer-like prior, every step of which is a configuration to check.
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <random>
+
+#include "whirl/calibration/depth_lifting.h"
+#include "whirl/calibration/synthetic_dataset.h"
+#include "whirl/twin/screen.h"
+
+namespace whirl::bench {
+
+struct ScreenKitchen {
+  twin::RobotModel robot =
+      twin::RobotModel::LoadUrdf(std::filesystem::path(WHIRL_SOURCE_DIR) / "assets/stretch/stretch.urdf");
+  twin::StretchIk ik{robot};
+  Eigen::VectorXd q0;
+  calibration::PointCloud cloud;
+  std::unique_ptr<twin::Scene> scene;
+  std::unique_ptr<twin::Screen> screen;
+  std::vector<twin::Psi> batch;
+  std::vector<twin::TrajectoryStep> steps;  // every step of the batch's trajectories
+  std::vector<Eigen::Vector3d> step_w_int;
+
+  ScreenKitchen() {
+    calibration::SyntheticDatasetOptions o;
+    o.poses = 3;
+    const auto ds = calibration::GenerateSyntheticDataset(o);
+    cloud = calibration::DepthLifter(ds.camera).Lift(ds.frames[0].depth_mm, ds.X_BC);
+    q0 = robot.ZeroPositions();
+    q0[robot.joints()[robot.JointIndex("joint_lift")].q_index] = 0.6;
+    q0[robot.joints()[robot.JointIndex("joint_arm")].q_index] = 0.1;
+    scene = std::make_unique<twin::Scene>(twin::Scene::FromPoints(cloud.points, {}, &robot, &q0));
+    screen = std::make_unique<twin::Screen>(robot, *scene);
+    std::mt19937_64 rng(1);
+    std::normal_distribution<double> n(0, 1);
+    const auto scale = twin::DefaultPsiScale();
+    twin::Psi prior;
+    prior.v = {0.0, -0.8, 0.8, 0.0, -0.7, 0.8, 0.0, -0.65, 0.8, 0, 0, 0, 1};
+    for (int i = 0; i < 30; ++i) {
+      twin::Psi d;
+      for (int k = 0; k < twin::kPsiSize; ++k) d.v[k] = n(rng) * scale[k];
+      batch.push_back(prior + d);
+      const auto t = twin::MakeTrajectory(robot, ik, q0, batch.back());
+      for (const auto& s : t.steps) {
+        steps.push_back(s);
+        step_w_int.push_back(t.w_interaction);
+      }
+    }
+    std::fprintf(stderr, "scene: %zu points lifted, %d obstacle voxels; %zu configurations in the batch\n",
+                 cloud.size(), scene->stats().obstacle_voxels, steps.size());
+  }
+};
+
+}  // namespace whirl::bench
