@@ -12,8 +12,10 @@
 /// configuration collides when a distance is below the clearance (2 cm scene, 5 mm self), links
 /// in the same order, stopping at the first. The contact zone is off in both (every link, every
 /// obstacle).
-/// Prints µs per configuration for the scene part, the self part and both, the ratios, and every
-/// configuration where the verdicts differ with the distances each side measured.
+/// whirl's obstacles are the boxes of the points measured in each voxel, FCL's OcTree the voxels'
+/// whole cubes; so whirl is also run on a scene of the whole cubes, where it must agree with FCL
+/// exactly. Prints µs per configuration for the scene part, the self part and both, the ratios,
+/// and every configuration where the verdicts differ with the distances each side measured.
 /// Run: build/bench/bench_screen_fcl [--repeats N]
 
 #include <algorithm>
@@ -21,6 +23,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -198,24 +201,44 @@ int main(int argc, char** argv) {
   const Way ways[] = {Way::kExact, Way::kFiltered, Way::kGrown};
   const char* way_names[] = {"exact", "filtered", "grown"};
 
+  // The same voxels as whole cubes, as FCL's OcTree sees them: each voxel filled by points at
+  // its corners (1 µm inside), so whirl answers FCL's question too.
+  std::vector<Eigen::Vector3f> corners;
+  for (int i = 0; i < static_cast<int>(scene.voxels().size()); ++i) {
+    const Eigen::AlignedBox3d cube = scene.VoxelBox(i);
+    corners.push_back((cube.min().array() + 1e-6).matrix().cast<float>());
+    corners.push_back((cube.max().array() - 1e-6).matrix().cast<float>());
+  }
+  twin::SceneOptions cube_options;
+  cube_options.floor_height_m = std::numeric_limits<double>::lowest();
+  const twin::Scene cubes = twin::Scene::FromPoints(corners, cube_options);
+  const twin::Screen cube_screen(k.robot, cubes, options);
+
   // ---- verdicts ----
-  int scene_hits = 0, self_hits = 0, differ[3] = {0, 0, 0}, self_differ = 0;
+  int scene_hits = 0, cube_hits = 0, self_hits = 0, self_differ = 0;
+  int differ[2][3] = {{0, 0, 0}, {0, 0, 0}};  // [boxes, cubes][FCL way]
+  auto same = [&](const twin::Verdict& v, const FclVerdict& f) {
+    return v.ok == (f.link < 0) && (v.ok || v.link == k.robot.links()[f.link].name);
+  };
   for (size_t i = 0; i < n; ++i) {
     const Eigen::VectorXd& q = k.steps[i].q;
     const twin::Verdict ws = k.screen->CheckSceneCollision(q, nullptr, Eigen::Vector3d::Zero());
+    const twin::Verdict wc = cube_screen.CheckSceneCollision(q, nullptr, Eigen::Vector3d::Zero());
     const twin::Verdict wself = k.screen->CheckSelfCollision(q);
     fcl_robot.Pose(q);
     scene_hits += !ws.ok;
+    cube_hits += !wc.ok;
     self_hits += !wself.ok;
     for (int w = 0; w < 3; ++w) {
       const FclVerdict fs = FclScene(fcl_robot, k.robot, tree, options.clearance_m, ways[w]);
-      if (ws.ok == (fs.link < 0) && (ws.ok || ws.link == k.robot.links()[fs.link].name)) continue;
-      ++differ[w];
-      const FclVerdict exact = FclScene(fcl_robot, k.robot, tree, options.clearance_m, Way::kExact);
-      std::printf("config %zu, scene, FCL %s: whirl %s %s (%.3f mm), FCL %s (%.3f mm; exact distance %s %.3f mm)\n", i,
-                  way_names[w], ws.ok ? "clear" : "hit", ws.link.c_str(), ws.distance_m.value_or(NAN) * 1e3,
-                  fs.link < 0 ? "clear" : k.robot.links()[fs.link].name.c_str(), fs.distance * 1e3,
-                  exact.link < 0 ? "clear" : k.robot.links()[exact.link].name.c_str(), exact.distance * 1e3);
+      const bool box_same = same(ws, fs), cube_same = same(wc, fs);
+      differ[0][w] += !box_same;
+      differ[1][w] += !cube_same;
+      if (w == 2 || (box_same && cube_same)) continue;
+      std::printf("config %zu, FCL %s %s (%.2f mm); whirl on the cubes %s %s (%.2f mm); whirl on the boxes %s %s (%.2f mm)\n", i,
+                  way_names[w], fs.link < 0 ? "clear" : k.robot.links()[fs.link].name.c_str(), fs.distance * 1e3,
+                  wc.ok ? "clear" : "hit", wc.link.c_str(), wc.distance_m.value_or(NAN) * 1e3, ws.ok ? "clear" : "hit",
+                  ws.link.c_str(), ws.distance_m.value_or(NAN) * 1e3);
     }
     const FclVerdict fself = FclSelf(fcl_robot, pairs, options.self_clearance_m);
     const std::string fself_pair = fself.link < 0 ? "" : k.robot.links()[pairs[fself.link].first].name + "/" +
@@ -227,18 +250,22 @@ int main(int argc, char** argv) {
                   fself.distance * 1e3);
     }
   }
-  std::printf("verdicts: scene %d of %zu collide, self %d; differences: scene exact %d, filtered %d, grown %d; self %d\n",
-              scene_hits, n, self_hits, differ[0], differ[1], differ[2], self_differ);
+  std::printf("\nverdicts: %zu configurations; scene collisions: whirl %d on the boxes of the points, %d on the whole cubes; self %d\n",
+              n, scene_hits, cube_hits, self_hits);
+  std::printf("\n| configurations whose verdict differs from | FCL exact | FCL filtered | FCL grown |\n|---|---|---|---|\n");
+  std::printf("| whirl, obstacles the boxes of the points (the screen) | %d | %d | %d |\n", differ[0][0], differ[0][1], differ[0][2]);
+  std::printf("| whirl, obstacles the voxels' whole cubes (as the OcTree) | %d | %d | %d |\n", differ[1][0], differ[1][1], differ[1][2]);
+  std::printf("| self-collision, whirl against FCL | %d | | |\n", self_differ);
 
   // ---- timing ----
   int sink = 0;
-  const auto whirl_pass = [&](int part) {
+  const auto whirl_pass = [&](int part, const twin::Screen& screen) {
     return MedianMicrosecondsPerConfig(repeats, n, [&] {
       for (size_t i = 0; i < n; ++i) {
         const Eigen::VectorXd& q = k.steps[i].q;
-        sink += part == 0   ? k.screen->CheckSceneCollision(q, nullptr, Eigen::Vector3d::Zero()).ok
-                : part == 1 ? k.screen->CheckSelfCollision(q).ok
-                            : k.screen->CheckConfiguration(q, nullptr, Eigen::Vector3d::Zero()).ok;
+        sink += part == 0   ? screen.CheckSceneCollision(q, nullptr, Eigen::Vector3d::Zero()).ok
+                : part == 1 ? screen.CheckSelfCollision(q).ok
+                            : screen.CheckConfiguration(q, nullptr, Eigen::Vector3d::Zero()).ok;
       }
     });
   };
@@ -255,7 +282,8 @@ int main(int argc, char** argv) {
       }
     });
   };
-  const double w_scene = whirl_pass(0), w_self = whirl_pass(1), w_total = whirl_pass(2);
+  const double w_scene = whirl_pass(0, *k.screen), w_self = whirl_pass(1, *k.screen), w_total = whirl_pass(2, *k.screen);
+  const double c_scene = whirl_pass(0, cube_screen), c_total = whirl_pass(2, cube_screen);
   const double f_self = fcl_pass(1, Way::kFiltered, repeats);
   std::printf("\n| µs per configuration (median of %d passes; FCL exact: 1 pass) | whirl | FCL | FCL / whirl |\n|---|---|---|---|\n",
               repeats);
@@ -266,5 +294,6 @@ int main(int argc, char** argv) {
     std::printf("| total (self, then scene), FCL %s | %.2f | %.1f | %.1f× |\n", way_names[w], w_total, f_total, f_total / w_total);
   }
   std::printf("| self (%zu pairs) | %.2f | %.1f | %.1f× |\n", pairs.size(), w_self, f_self, f_self / w_self);
+  std::printf("| whirl on the whole cubes: scene / total | %.2f / %.2f | | |\n", c_scene, c_total);
   return sink == -12345 ? 1 : 0;
 }

@@ -237,10 +237,9 @@ class ScreenBruteForceTest : public ::testing::Test {
     const double r = o.contact_radius_m;
     const bool contact = c.step && (c.step->contact_allowed ||
                                     (c.step->segment == Segment::kApproach && (c.step->p_BG - c.w_interaction).norm() <= r));
-    auto inside_ball = [&](const Eigen::AlignedBox3d& box, const Vector3d& p) {
-      double far2 = 0;  // the box's farthest corner from p
-      for (int k = 0; k < 3; ++k) far2 += std::pow(std::max(std::abs(box.min()[k] - p[k]), std::abs(box.max()[k] - p[k])), 2);
-      return far2 <= r * r;
+    auto inside_ball = [&](const Eigen::AlignedBox3d& box, const Vector3d& p) {  // its centre is
+      const Vector3d centre = (box.min() + box.max()) / 2;
+      return (centre - p).norm() <= r;
     };
     for (int l : robot_.topological_order()) {
       std::set<int> hits;

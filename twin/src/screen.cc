@@ -262,10 +262,10 @@ Verdict Screen::SelfCollisionAtCurrentPose() const {
 
 namespace {
 
-// Whether the box lies wholly within `radius` of p (its farthest corner does).
-bool BoxWithin(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& p, double radius) {
-  const Eigen::Vector3d far = (box.center() - p).cwiseAbs() + box.sizes() / 2;
-  return far.squaredNorm() <= radius * radius;
+// Whether the obstacle belongs to the contact zone around p: the zone is a set of the scene's
+// voxels, those whose box of measured points is centred within `radius` of p.
+bool InZone(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& p, double radius) {
+  return (box.center() - p).squaredNorm() <= radius * radius;
 }
 
 }  // namespace
@@ -302,8 +302,8 @@ Verdict Screen::SceneCollisionAtCurrentPose(const TrajectoryStep* step,
         if (scene_.DistanceLowerBound(c) > reach) continue;
         scene_.AnyObstacleNear(c, reach, [&](int i) {
           const Eigen::AlignedBox3d& box = scene_.obstacle_boxes()[i];
-          // An exempt link may touch a box that lies wholly in the zone.
-          if (exempt_link && (BoxWithin(box, w_interaction, radius) || BoxWithin(box, step->p_BG, radius))) {
+          // An exempt link may touch what lies in the zone.
+          if (exempt_link && (InZone(box, w_interaction, radius) || InZone(box, step->p_BG, radius))) {
             return false;
           }
           // A signed distance changes by at most the distance moved, and every point of the box is
