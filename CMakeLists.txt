@@ -38,6 +38,7 @@ target_link_libraries(whirl_bullet INTERFACE BulletDynamics-float64 BulletCollis
                                              LinearMath-float64)
 add_library(whirl::bullet ALIAS whirl_bullet)
 
+add_subdirectory(common)
 add_subdirectory(calibration)
 add_subdirectory(twin)
 add_subdirectory(learner)

@@ -22,7 +22,7 @@
 #include "plot.h"
 #include "progress.h"
 #include "sim_setup.h"
-#include "whirl/calibration/file_io.h"
+#include "whirl/common/file_io.h"
 #include "whirl/learner/experiment_store.h"
 #include "whirl/learner/sim_experiment.h"
 #include "whirl/learner/video_encoder.h"
@@ -113,7 +113,7 @@ void RunDemo(const DemoOptions& options) {
                   c.executed, c.success, Percent(Rate(c)).c_str(), why.empty() ? "none" : why.c_str());
     }
   }
-  calibration::WriteTextFileAtomically(out / "results.json", results.dump(2) + "\n");
+  WriteTextFileAtomically(out / "results.json", results.dump(2) + "\n");
   DrawLearningCurves(results, {"WHIRL"}, "WHIRL in the simulated kitchen: success per iteration",
                      config.iterations, out / "learning_curve.png");
   std::ostringstream report;
@@ -131,7 +131,7 @@ void RunDemo(const DemoOptions& options) {
     report << "\n";
   }
   report << "\n![learning curve](learning_curve.png)\n";
-  calibration::WriteTextFileAtomically(out / "report.md", report.str());
+  WriteTextFileAtomically(out / "report.md", report.str());
   std::printf("\nwrote results.json, learning_curve.png, report.md and the experiment to %s (%.0f s)\n",
               out.string().c_str(), Seconds(start));
 }

@@ -25,7 +25,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using calibration::CameraModel;
-using calibration::Pose;
 using learner::HumanPrior;
 using learner::PriorTrackSample;
 

@@ -22,6 +22,7 @@
 #include "commands.h"
 #include "plot.h"
 #include "progress.h"
+#include "whirl/common/statistics.h"
 #include "whirl/learner/prior_trial.h"
 #include "whirl/twin/config.h"
 #include "whirl/twin/task.h"
@@ -30,21 +31,6 @@ namespace whirl::apps {
 namespace {
 
 namespace fs = std::filesystem;
-
-double Median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double Percentile(std::vector<double> v, double q) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::lround(q * (v.size() - 1)))];
-}
 
 std::string CsvLine(const learner::PriorTrial& r, const twin::Task& task) {
   std::ostringstream s;

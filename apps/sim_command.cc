@@ -189,7 +189,7 @@ void AddSimCommands(CLI::App& app, int* exit_code) {
       const twin::RobotModel robot = twin::RobotModel::LoadUrdf(t.robot_urdf);
       const twin::Psi psi = learner::LoadPriorPsi(*psi_path);
       const twin::DryRunConfig cfg = config->empty() ? twin::DryRunConfig{} : twin::LoadDryRunConfigYaml(*config);
-      const calibration::Pose X_BC = calib->empty() ? t.X_BC : calibration::LoadCalibrationYaml(*calib).X_BC;
+      const Pose X_BC = calib->empty() ? t.X_BC : calibration::LoadCalibrationYaml(*calib).X_BC;
       const twin::StretchIk ik(robot);
       const Eigen::VectorXd q_start = twin::StartPositions(t, robot);
       const twin::Trajectory trajectory = twin::MakeTrajectory(robot, ik, q_start, psi, cfg.trajectory);

@@ -16,7 +16,7 @@ namespace whirl::apps {
 
 namespace fs = std::filesystem;
 
-calibration::Pose CalibrateSimTask(const twin::Task& task, const twin::RobotModel& robot,
+Pose CalibrateSimTask(const twin::Task& task, const twin::RobotModel& robot,
                                    const fs::path& dir, int poses, std::uint64_t seed,
                                    std::string* line) {
   twin::SimCalibrationOptions o;
@@ -27,7 +27,7 @@ calibration::Pose CalibrateSimTask(const twin::Task& task, const twin::RobotMode
       calibration::SolveDataset(calibration::LoadCalibrationDataset(dir));
   calibration::SaveCalibrationYaml(r, dir / "calibration.yaml");
   if (line != nullptr) {
-    const calibration::Pose error = truth.X_BC.inverse() * r.X_BC;
+    const Pose error = truth.X_BC.inverse() * r.X_BC;
     char buffer[256];
     std::snprintf(buffer, sizeof(buffer),
                   "%-13s %d frames, X_BC off by %.1f mm and %.3f deg (rms %.2f px)",
@@ -61,7 +61,7 @@ SimSetup::SimSetup(const std::vector<fs::path>& task_files, const fs::path& cali
   robot_ = std::make_unique<twin::RobotModel>(twin::RobotModel::LoadUrdf(tasks_.front()->robot_urdf));
   for (const auto& t : tasks_) {
     std::string line;
-    const calibration::Pose X_BC = CalibrateSimTask(*t, *robot_, calibration_dir / t->name,
+    const Pose X_BC = CalibrateSimTask(*t, *robot_, calibration_dir / t->name,
                                                     options.calibration_poses,
                                                     options.calibration_seed, &line);
     sims_.push_back(std::make_unique<learner::SimTask>(*t, *robot_, options.demo_seed, X_BC, options.sim));

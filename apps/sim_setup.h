@@ -16,7 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 #include "whirl/learner/experiment_store.h"
 #include "whirl/learner/sim_experiment.h"
 #include "whirl/learner/whirl.h"
@@ -30,7 +30,7 @@ using Json = nlohmann::ordered_json;
 /// Calibrates the task's camera from `poses` rendered tag views written to `dir` (the calibrate
 /// command's solve); returns the estimated X_BC and, when `line` is set, a line of how far it is
 /// from the truth.
-calibration::Pose CalibrateSimTask(const twin::Task& task, const twin::RobotModel& robot,
+Pose CalibrateSimTask(const twin::Task& task, const twin::RobotModel& robot,
                                    const std::filesystem::path& dir, int poses, std::uint64_t seed,
                                    std::string* line = nullptr);
 

@@ -21,7 +21,7 @@
 #include "commands.h"
 #include "progress.h"
 #include "sim_setup.h"
-#include "whirl/calibration/file_io.h"
+#include "whirl/common/file_io.h"
 #include "whirl/learner/evaluation.h"
 #include "whirl/learner/experiment_store.h"
 #include "whirl/learner/whirl.h"
@@ -342,7 +342,7 @@ void RunStudy(const StudyOptions& options) {
       difference_cells[m.name][c.key()] = percent_range(d, true);
     }
   }
-  calibration::WriteTextFileAtomically(out / "results.json", json.dump(2) + "\n");
+  WriteTextFileAtomically(out / "results.json", json.dump(2) + "\n");
   std::vector<std::string> names;
   for (const Method& m : methods) names.push_back(m.name);
   DrawLearningCurves(json, names, "whirl study: success per iteration, pooled over seeds", base.iterations,
@@ -399,7 +399,7 @@ void RunStudy(const StudyOptions& options) {
     cell_table(difference_cells, "WHIRL − ");
   }
   md << "\n![learning curves](learning_curves.png)\n";
-  calibration::WriteTextFileAtomically(out / "summary.md", md.str());
+  WriteTextFileAtomically(out / "summary.md", md.str());
   std::printf("\nwrote results.json, summary.md, learning_curves.png and an experiment per seed and method to %s\n",
               out.string().c_str());
 }

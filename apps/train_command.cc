@@ -16,8 +16,8 @@
 #include "commands.h"
 #include "progress.h"
 #include "sim_setup.h"
-#include "whirl/calibration/file_io.h"
-#include "whirl/calibration/yaml_file.h"
+#include "whirl/common/file_io.h"
+#include "whirl/common/yaml_file.h"
 #include "whirl/learner/whirl.h"
 #include "whirl/twin/task.h"
 
@@ -36,10 +36,10 @@ struct Experiment {
 };
 
 Experiment LoadExperimentYaml(const fs::path& path) {
-  const YAML::Node root = calibration::LoadYamlDocument(path);
+  const YAML::Node root = LoadYamlDocument(path);
   const std::string file = path.string();
   if (!root.IsMap()) throw std::invalid_argument(file + ": not a YAML mapping");
-  const calibration::YamlFields r(file);
+  const YamlFields r(file);
   auto resolve = [&](const YAML::Node& v, const std::string& key) {
     const fs::path p = r.ResolvePath(v, key);
     if (!fs::is_regular_file(p)) r.Fail(key, "names " + p.string() + ", which is not a file");
@@ -100,7 +100,7 @@ void SaveExperimentYaml(const Experiment& e, const fs::path& path) {
   out << YAML::Key << "calibration_seed" << YAML::Value << e.calibration_seed;
   out << YAML::Key << "calibration_poses" << YAML::Value << e.calibration_poses;
   out << YAML::EndMap;
-  calibration::WriteTextFileAtomically(path, std::string(out.c_str()) + "\n");
+  WriteTextFileAtomically(path, std::string(out.c_str()) + "\n");
 }
 
 struct TrainOptions {
@@ -163,7 +163,7 @@ void RunTrain(const TrainOptions& o) {
   Json results = ExperimentResults(o.resume.empty() ? "whirl train --config " + o.config + " --out " + o.out
                                                     : "whirl train --resume " + o.resume,
                                    e.seed, setup, counts, config.iterations);
-  calibration::WriteTextFileAtomically(dir / "results.json", results.dump(2) + "\n");
+  WriteTextFileAtomically(dir / "results.json", results.dump(2) + "\n");
   DrawLearningCurves(results, {"WHIRL"}, "whirl train: success per iteration", config.iterations,
                      dir / "learning_curve.png");
   std::printf("\n%-16s", "task");

@@ -19,6 +19,7 @@
 #include "whirl/calibration/camera_model.h"
 #include "whirl/calibration/camera_to_base.h"
 #include "whirl/calibration/depth_lifting.h"
+#include "whirl/common/json_lines.h"
 #include "whirl/calibration/point_cloud.h"
 #include "whirl/learner/prior.h"
 #include "whirl/twin/config.h"
@@ -87,16 +88,8 @@ std::vector<Psi> ReadSamples(const fs::path& path) {
   std::ifstream in(path);
   if (!in) throw std::invalid_argument(path.string() + ": file not found");
   std::vector<Psi> out;
-  std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string where = path.string() + ":" + std::to_string(n);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(line);
-    } catch (const nlohmann::json::parse_error& e) {
-      throw std::invalid_argument(where + ": invalid JSON (" + std::string(e.what()) + ")");
-    }
+  ForEachJsonLine(in, path.string(), [&](const nlohmann::json& j, const JsonLine& line) {
+    const std::string& where = line.where;
     if (!j.is_object() || !j.contains("psi") || !j["psi"].is_array()) {
       throw std::invalid_argument(where + ": missing field 'psi' (a list of 13 numbers)");
     }
@@ -106,7 +99,7 @@ std::vector<Psi> ReadSamples(const fs::path& path) {
       v.push_back(x.get<double>());
     }
     out.push_back(Psi::FromVector(v, where + ": field 'psi'"));
-  }
+  });
   if (out.empty()) throw std::invalid_argument(path.string() + ": holds no samples");
   return out;
 }
@@ -196,7 +189,7 @@ void AddTwinCommands(CLI::App& app, int* exit_code) {
       const cv::Mat image = cv::imread(*depth, cv::IMREAD_ANYDEPTH);
       if (image.empty()) throw std::invalid_argument(*depth + ": cannot read a depth image");
       calibration::LiftOptions o = *options;
-      calibration::Pose X = calibration::Pose::Identity();
+      Pose X = Pose::Identity();
       o.frame = "C";
       if (!calib->empty()) {
         X = calibration::LoadCalibrationYaml(*calib).X_BC;

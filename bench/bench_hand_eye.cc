@@ -33,7 +33,7 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "whirl/calibration/camera_to_base.h"
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 #include "whirl/calibration/synthetic_dataset.h"
 #include "whirl/calibration/tag_detector.h"
 
@@ -45,7 +45,7 @@ constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 using whirl::calibration::CalibrationResult;
 using whirl::calibration::FrameObservation;
 using whirl::calibration::FrameReport;
-using whirl::calibration::Pose;
+using whirl::Pose;
 using whirl::calibration::SyntheticDataset;
 using whirl::calibration::SyntheticDatasetOptions;
 using whirl::calibration::SyntheticMotion;
@@ -191,7 +191,7 @@ Observed Observe(const DataKind& kind, std::uint64_t seed) {
     if (obs) {
       const Pose X_CT_true = o.dataset.X_BC.inverse() * frame.X_BM_true * o.dataset.X_MT;
       o.tag_rotation_errors_deg.push_back(
-          whirl::calibration::RotationAngleBetween(obs->X_CT.X_CT.linear(), X_CT_true.linear()) *
+          whirl::RotationAngleBetween(obs->X_CT.X_CT.linear(), X_CT_true.linear()) *
           kDegPerRad);
       o.observations.push_back(std::move(*obs));
     } else {
@@ -214,10 +214,10 @@ Trial Run(const Method& method, const Observed& o) {
     const Eigen::Vector3d error_translation_m = X_BC.translation() - X_BC_true.translation();
     // The solver's rotation convention: R_BC_true = Exp(w) R_BC, w about B's axes.
     const Eigen::Vector3d error_rotation_rad =
-        whirl::calibration::RotationLog(X_BC_true.linear() * X_BC.linear().transpose());
+        whirl::RotationLog(X_BC_true.linear() * X_BC.linear().transpose());
     trial.translation_error_mm = 1000.0 * error_translation_m.norm();
     trial.rotation_error_deg =
-        whirl::calibration::RotationAngleBetween(X_BC.linear(), X_BC_true.linear()) * kDegPerRad;
+        whirl::RotationAngleBetween(X_BC.linear(), X_BC_true.linear()) * kDegPerRad;
     trial.max_error_sigmas = std::max(
         error_translation_m.cwiseAbs().cwiseQuotient(estimate.stddev_translation_m).maxCoeff(),
         error_rotation_rad.cwiseAbs().cwiseQuotient(estimate.stddev_rotation_rad).maxCoeff());

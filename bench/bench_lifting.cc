@@ -17,7 +17,7 @@
 #include "whirl/calibration/depth_lifting.h"
 #include "whirl/calibration/floor.h"
 #include "whirl/calibration/point_cloud.h"
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 
 #include "fixtures.h"
 
@@ -27,7 +27,7 @@ using whirl::calibration::CameraModel;
 using whirl::calibration::DepthLifter;
 using whirl::calibration::LiftOptions;
 using whirl::calibration::PointCloud;
-using whirl::calibration::Pose;
+using whirl::Pose;
 
 CameraModel D415Like() { return whirl::testing::D415LikeCamera(); }
 

@@ -23,7 +23,7 @@ struct Scene {
     Eigen::VectorXd q = robot.ZeroPositions();
     q[robot.joints()[robot.JointIndex("joint_lift")].q_index] = 0.6;
     q[robot.joints()[robot.JointIndex("joint_arm")].q_index] = 0.3;
-    shapes = twin::ShapesOf(robot, q, twin::Pose::Identity(), 1, {60, 60, 60});
+    shapes = twin::ShapesOf(robot, q, Pose::Identity(), 1, {60, 60, 60});
     auto box = [&](Eigen::Vector3d size, Eigen::Vector3d c, std::uint16_t label) {
       twin::RenderShape s;
       s.shape.kind = twin::CollisionShape::Kind::kBox;
@@ -67,7 +67,7 @@ calibration::CameraModel Camera(int width) {
 
 void BM_Render(benchmark::State& state) {
   static const Scene scene;
-  twin::Pose X_WC = twin::Pose::Identity();
+  Pose X_WC = Pose::Identity();
   // A tripod 1.4 m to the side, looking at the workspace.
   const Eigen::Vector3d eye(1.3, 0.3, 1.3), target(0.0, -0.9, 0.7);
   const Eigen::Vector3d z = (target - eye).normalized();

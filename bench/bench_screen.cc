@@ -21,7 +21,7 @@ Setup& Get() {
 
 void BM_ForwardKinematics(benchmark::State& state) {
   Setup& s = Get();
-  std::vector<twin::Pose> X(s.robot.links().size());
+  std::vector<Pose> X(s.robot.links().size());
   size_t i = 0;
   for (auto _ : state) {
     s.robot.ForwardKinematics(s.steps[i++ % s.steps.size()].q, &X);

@@ -51,7 +51,7 @@ class FclRobot {
     }
   }
 
-  void Pose(const Eigen::VectorXd& q) {
+  void Place(const Eigen::VectorXd& q) {
     robot_.ForwardKinematics(q, &X_BL_);
     for (size_t l = 0; l < shapes_.size(); ++l) {
       for (Shape& s : shapes_[l]) {
@@ -103,7 +103,7 @@ class FclRobot {
  private:
   struct Shape {
     std::unique_ptr<fcl::CollisionObjectd> object, grown;
-    twin::Pose X_LS;
+    Pose X_LS;
   };
   static std::shared_ptr<fcl::CollisionGeometryd> Geometry(const twin::CollisionShape& s, double grow) {
     switch (s.kind) {
@@ -121,7 +121,7 @@ class FclRobot {
   }
   const twin::RobotModel& robot_;
   std::vector<std::vector<Shape>> shapes_;
-  std::vector<twin::Pose> X_BL_;
+  std::vector<Pose> X_BL_;
 };
 
 struct FclVerdict {
@@ -225,7 +225,7 @@ int main(int argc, char** argv) {
     const twin::Verdict ws = k.screen->CheckSceneCollision(q, nullptr, Eigen::Vector3d::Zero());
     const twin::Verdict wc = cube_screen.CheckSceneCollision(q, nullptr, Eigen::Vector3d::Zero());
     const twin::Verdict wself = k.screen->CheckSelfCollision(q);
-    fcl_robot.Pose(q);
+    fcl_robot.Place(q);
     scene_hits += !ws.ok;
     cube_hits += !wc.ok;
     self_hits += !wself.ok;
@@ -273,7 +273,7 @@ int main(int argc, char** argv) {
   const auto fcl_pass = [&](int part, Way way, int reps) {
     return MedianMicrosecondsPerConfig(reps, n, [&] {
       for (size_t i = 0; i < n; ++i) {
-        fcl_robot.Pose(k.steps[i].q);
+        fcl_robot.Place(k.steps[i].q);
         if (part != 0 && FclSelf(fcl_robot, pairs, options.self_clearance_m).link >= 0) {
           ++sink;
           continue;

@@ -23,14 +23,14 @@ extern "C" {
 }
 
 #include "whirl/calibration/camera_model.h"
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 #include "whirl/calibration/synthetic_dataset.h"
 #include "whirl/calibration/tag_detector.h"
 
 namespace {
 
 using whirl::calibration::CameraModel;
-using whirl::calibration::Pose;
+using whirl::Pose;
 using whirl::calibration::TagDetection;
 using whirl::calibration::TagDetector;
 using whirl::calibration::TagDetectorOptions;

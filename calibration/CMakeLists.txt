@@ -2,11 +2,9 @@ add_library(whirl_calibration
   src/camera_model.cc
   src/camera_to_base.cc
   src/dataset.cc
-  src/file_io.cc
   src/depth_lifting.cc
   src/floor.cc
   src/point_cloud_io.cc
-  src/pose.cc
   src/synthetic_dataset.cc
   src/tag_detector.cc
   src/yaml_util.cc
@@ -15,7 +13,7 @@ add_library(whirl::calibration ALIAS whirl_calibration)
 target_include_directories(whirl_calibration PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(whirl_calibration
-  PUBLIC Eigen3::Eigen opencv_core
+  PUBLIC whirl::common Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag apriltag::apriltag-utils Ceres::ceres
           yaml-cpp nlohmann_json::nlohmann_json)
 # PCL stays private: its headers are included only by the .cc files that need them.

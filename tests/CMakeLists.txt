@@ -3,6 +3,14 @@ include(GoogleTest)
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 
 # One test binary per module; one source file per library source file.
+add_executable(common_tests
+  common/json_lines_test.cc
+  common/pose_test.cc
+  common/statistics_test.cc
+)
+target_link_libraries(common_tests PRIVATE whirl::common GTest::gtest_main)
+gtest_discover_tests(common_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
 add_executable(calibration_tests
   calibration/camera_model_test.cc
   calibration/camera_to_base_test.cc
@@ -10,7 +18,6 @@ add_executable(calibration_tests
   calibration/depth_lifting_test.cc
   calibration/floor_test.cc
   calibration/point_cloud_io_test.cc
-  calibration/pose_test.cc
   calibration/synthetic_dataset_test.cc
   calibration/tag_detector_test.cc
 )

@@ -1,5 +1,5 @@
 #include "whirl/calibration/camera_model.h"
-#include "whirl/calibration/file_io.h"
+#include "whirl/common/file_io.h"
 
 #include <cmath>
 #include <fstream>

@@ -1,6 +1,8 @@
 #include "whirl/calibration/camera_to_base.h"
-#include "whirl/calibration/file_io.h"
-#include "whirl/calibration/yaml_file.h"
+
+#include "whirl/common/file_io.h"
+#include "whirl/common/statistics.h"
+#include "whirl/common/yaml_file.h"
 
 #include <algorithm>
 #include <iomanip>
@@ -239,12 +241,6 @@ std::optional<Vector3d> CommonRotationAxis(const std::vector<FrameObservation>& 
     if (std::acos(std::clamp(a.dot(*axis), -1.0, 1.0)) > 5.0 * M_PI / 180.0) return std::nullopt;
   }
   return axis;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 
 }  // namespace

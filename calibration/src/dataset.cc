@@ -1,5 +1,6 @@
 #include "whirl/calibration/dataset.h"
-#include "whirl/calibration/file_io.h"
+#include "whirl/common/file_io.h"
+#include "whirl/common/json_lines.h"
 
 #include <fstream>
 #include <sstream>
@@ -111,25 +112,11 @@ CalibrationDataset LoadCalibrationDataset(const std::filesystem::path& folder) {
   const std::filesystem::path samples_path = folder / "samples.jsonl";
   std::ifstream in(samples_path);
   if (!in) throw std::invalid_argument(samples_path.string() + ": file not found");
-  std::string text;
-  int line_number = 0;
-  while (std::getline(in, text)) {
-    ++line_number;
-    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string where = samples_path.string() + ":" + std::to_string(line_number);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
-      if (text.find("NaN") != std::string::npos || text.find("Infinity") != std::string::npos) {
-        throw std::invalid_argument(where + ": holds NaN or Infinity, which is neither valid JSON "
-                                    "nor a usable pose");
-      }
-      throw std::invalid_argument(where + ": invalid JSON (" + std::string(e.what()) + ")");
-    }
+  ForEachJsonLine(in, samples_path.string(), [&](const nlohmann::json& j, const JsonLine& line) {
+    const std::string& where = line.where;
     if (!j.is_object()) throw std::invalid_argument(where + ": not a JSON object");
     CalibrationSample s;
-    s.line = line_number;
+    s.line = line.number;
     if (!j.contains("image") || !j["image"].is_string()) {
       throw std::invalid_argument(where + ": missing field 'image' (a path)");
     }
@@ -153,7 +140,7 @@ CalibrationDataset LoadCalibrationDataset(const std::filesystem::path& folder) {
     const Eigen::VectorXd q = JsonNumbers(j["X_BM"], "quaternion_xyzw", 4, pose_where);
     s.X_BM = MakePose(t.head<3>(), q.head<4>(), pose_where);
     ds.samples.push_back(s);
-  }
+  });
   if (ds.samples.empty()) {
     throw std::invalid_argument(samples_path.string() + ": holds no samples");
   }

@@ -8,7 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 
 namespace whirl::calibration::internal {
 

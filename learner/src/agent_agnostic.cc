@@ -97,7 +97,7 @@ cv::Mat PersonMask(const cv::Mat& segmentation, cv::Size size, int dilate_px) {
 }
 
 cv::Mat RobotMask(const twin::RobotModel& robot, const Eigen::VectorXd& q,
-                  const calibration::CameraModel& camera, const calibration::Pose& X_BC,
+                  const calibration::CameraModel& camera, const Pose& X_BC,
                   int dilate_px) {
   if (dilate_px < 0) {
     throw std::invalid_argument("RobotMask: dilate_px must be >= 0, got " + std::to_string(dilate_px));
@@ -128,7 +128,7 @@ cv::Mat RobotMask(const twin::RobotModel& robot, const Eigen::VectorXd& q,
   options.colour_noise_dn = 0.0;
   options.colour_blur_px = 0.0;
   const twin::RgbdFrame frame = renderer.Render(
-      twin::ShapesOf(robot, q, calibration::Pose::Identity(), kRobot, {60, 60, 60}), {}, options);
+      twin::ShapesOf(robot, q, Pose::Identity(), kRobot, {60, 60, 60}), {}, options);
   cv::Mat mask = frame.label == kRobot;
   int extra_px = 0;
   if (mask.cols != camera.width_px || mask.rows != camera.height_px) {

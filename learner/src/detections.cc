@@ -1,5 +1,6 @@
 #include "whirl/learner/detections.h"
-#include "whirl/calibration/file_io.h"
+#include "whirl/common/file_io.h"
+#include "whirl/common/json_lines.h"
 
 #include <cmath>
 #include <fstream>
@@ -156,23 +157,10 @@ Detections LoadDetectionsJsonl(const std::filesystem::path& path) {
 Detections ParseDetectionsJsonl(std::istream& in, const std::filesystem::path& path) {
   Detections d;
   d.source = path;
-  std::string text;
-  int line_number = 0;
-  while (std::getline(in, text)) {
-    ++line_number;
-    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string where = path.string() + ":" + std::to_string(line_number);
-    json j;
-    try {
-      j = json::parse(text);
-    } catch (const json::parse_error& e) {
-      if (text.find("NaN") != std::string::npos || text.find("Infinity") != std::string::npos) {
-        throw std::invalid_argument(where + ": holds NaN or Infinity, which is not valid JSON");
-      }
-      throw std::invalid_argument(where + ": invalid JSON (" + std::string(e.what()) + ")");
-    }
+  ForEachJsonLine(in, path.string(), [&](const nlohmann::json& j, const JsonLine& line) {
+    const std::string& where = line.where;
     DetectionFrame f = ParseFrame(j, where);
-    f.line = line_number;
+    f.line = line.number;
     if (!d.frames.empty()) {
       const DetectionFrame& prev = d.frames.back();
       if (f.frame <= prev.frame) {
@@ -190,7 +178,7 @@ Detections ParseDetectionsJsonl(std::istream& in, const std::filesystem::path& p
       }
     }
     d.frames.push_back(std::move(f));
-  }
+  });
   if (d.frames.empty())
     throw std::invalid_argument(path.string() + ": holds no frames (empty file)");
   return d;
@@ -219,7 +207,7 @@ void SaveDetectionsJsonl(const Detections& detections, const std::filesystem::pa
     }
     text += j.dump() + "\n";
   }
-  calibration::WriteTextFileAtomically(path, text);
+  WriteTextFileAtomically(path, text);
 }
 
 }  // namespace whirl::learner

@@ -14,7 +14,7 @@
 #include <immintrin.h>
 #include <torch/torch.h>
 
-#include "whirl/calibration/file_io.h"
+#include "whirl/common/file_io.h"
 
 namespace whirl::learner {
 namespace {
@@ -349,7 +349,7 @@ class Writer {
   // Through a temporary and a rename (the helper writes bytes as they are).
   void WriteTo(const std::filesystem::path& path) {
     Put(Fnv1a(bytes_.data(), bytes_.size()));
-    calibration::WriteTextFileAtomically(path, bytes_);
+    WriteTextFileAtomically(path, bytes_);
   }
 
  private:

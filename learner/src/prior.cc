@@ -1,4 +1,4 @@
-#include "whirl/calibration/yaml_file.h"
+#include "whirl/common/yaml_file.h"
 #include "whirl/learner/prior.h"
 
 #include <algorithm>
@@ -16,14 +16,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "whirl/calibration/file_io.h"
+#include "whirl/common/file_io.h"
 #include "whirl/calibration/camera_to_base.h"
 
 namespace whirl::learner {
 namespace {
 
 using calibration::CameraModel;
-using calibration::Pose;
 using Eigen::Vector3d;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -638,7 +637,7 @@ HumanPrior ExtractHumanPrior(const Detections& detections, const DepthForFrame& 
       const HandDetection* h = hand_of[i];
       if (h == nullptr || !h->wrist_axis_angle_C) continue;
       const Vector3d k_B =
-          R_BC * calibration::RotationExp(*h->wrist_axis_angle_C) * Vector3d::UnitZ();
+          R_BC * RotationExp(*h->wrist_axis_angle_C) * Vector3d::UnitZ();
       const Vector3d k_perp = k_B - k_B.dot(g.pointing) * g.pointing;
       // A knuckle line within ~15 degrees of the pointing direction says nothing about the roll.
       if (k_perp.norm() < 0.25) continue;
@@ -771,12 +770,12 @@ void SavePriorYaml(const HumanPrior& prior, const std::filesystem::path& path) {
   }
   out << YAML::EndMap;
   if (!out.good()) throw std::runtime_error(path.string() + ": " + out.GetLastError());
-  calibration::WriteTextFileAtomically(path, std::string(out.c_str()) + "\n");
+  WriteTextFileAtomically(path, std::string(out.c_str()) + "\n");
 }
 
 twin::Psi LoadPriorPsi(const std::filesystem::path& path) {
   const std::string file = path.string();
-  const YAML::Node root = calibration::LoadYamlDocument(path);
+  const YAML::Node root = LoadYamlDocument(path);
   if (!root.IsMap()) throw std::invalid_argument(file + ": not a YAML mapping");
   auto numbers = [&](const char* key, size_t count) {
     const YAML::Node node = root[key];
@@ -853,7 +852,7 @@ void KeepWithinReach(HumanPrior& prior, const twin::RobotModel& robot, const twi
     const twin::IkSolution s = ik.Solve(
         {psi.w_interaction(), psi.yaw_rad(), psi.pitch_rad(), psi.roll_rad()}, q_start);
     if (!s.solved) return;
-    const std::vector<twin::Pose> X_BL = robot.ForwardKinematics(s.q);
+    const std::vector<Pose> X_BL = robot.ForwardKinematics(s.q);
     const int roll_link = robot.joints()[robot.JointIndex("joint_wrist_roll")].child_link;
     pointing = (X_BL[ik.grasp_link()].translation() - X_BL[roll_link].translation()).normalized();
   }

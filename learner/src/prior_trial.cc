@@ -66,7 +66,7 @@ PriorTrial RunPriorTrial(const twin::Task& task, const twin::RobotModel& robot,
                                    prior.psi.pitch_rad(), prior.psi.roll_rad()};
     const twin::IkSolution s = ik.Solve(target, q_start);
     if (s.solved) {
-      const std::vector<twin::Pose> X_BL = robot.ForwardKinematics(s.q);
+      const std::vector<Pose> X_BL = robot.ForwardKinematics(s.q);
       const Eigen::Vector3d closing_B = X_BL[ik.grasp_link()].linear().col(0);
       trial.closing_to_bar_rad =
           std::acos(std::min(1.0, std::abs(closing_B.dot(truth.knuckle_axis_B))));

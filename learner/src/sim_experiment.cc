@@ -9,7 +9,7 @@
 namespace whirl::learner {
 
 SimTask::SimTask(const twin::Task& task, const twin::RobotModel& robot, std::uint64_t demo_seed,
-                 const calibration::Pose& X_BC_estimated, const SimTaskOptions& options)
+                 const Pose& X_BC_estimated, const SimTaskOptions& options)
     : task_(task), robot_(robot), options_(options), X_BC_(X_BC_estimated), ik_(robot) {
   if (options.human_video_stride < 1) {
     throw std::invalid_argument("SimTaskOptions: human_video_stride must be >= 1");

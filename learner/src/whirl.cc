@@ -10,7 +10,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "whirl/twin/split_mix.h"
+#include "whirl/common/split_mix.h"
 
 namespace whirl::learner {
 namespace {
@@ -30,8 +30,8 @@ struct Executed {
 }  // namespace
 
 std::uint64_t DeriveSeed(std::uint64_t base, std::initializer_list<std::uint64_t> key) {
-  std::uint64_t h = twin::SplitMix(base);
-  for (std::uint64_t k : key) h = twin::SplitMix(h ^ twin::SplitMix(k + 0x632BE59BD9B4E019ull));
+  std::uint64_t h = SplitMix(base);
+  for (std::uint64_t k : key) h = SplitMix(h ^ SplitMix(k + 0x632BE59BD9B4E019ull));
   return h;
 }
 

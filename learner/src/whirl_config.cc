@@ -4,14 +4,14 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "whirl/calibration/yaml_file.h"
+#include "whirl/common/yaml_file.h"
 #include "whirl/learner/whirl.h"
 
 namespace whirl::learner {
 
 WhirlConfig LoadWhirlConfigYaml(const std::filesystem::path& path) {
-  const YAML::Node root = calibration::LoadYamlDocument(path);
-  const calibration::YamlFields r(path.string());
+  const YAML::Node root = LoadYamlDocument(path);
+  const YamlFields r(path.string());
   WhirlConfig c;
   if (root.IsNull()) return c;
   if (!root.IsMap()) throw std::invalid_argument(r.file() + ": not a YAML mapping");

@@ -9,6 +9,7 @@
 #include "test_tmp.h"
 
 #include "whirl/calibration/synthetic_dataset.h"
+#include "whirl/common/statistics.h"
 
 namespace whirl::calibration {
 namespace {
@@ -60,11 +61,6 @@ Errors Compare(const CalibrationResult& r, const Pose& X_BC_true) {
   const Eigen::Vector3d er = RotationLog(r.X_BC.linear() * X_BC_true.linear().transpose());
   return {et.norm(), er.norm(), et.cwiseAbs().cwiseQuotient(r.stddev_translation_m),
           er.cwiseAbs().cwiseQuotient(r.stddev_rotation_rad)};
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
 // The acceptance study of issue 2: 20 seeds, 0.5 px corner noise, 20 poses. Each seed draws its

@@ -91,6 +91,12 @@ TEST_F(BadDatasetTest, InvalidJsonNamesTheLine) {
   EXPECT_NE(e.find("invalid JSON"), std::string::npos) << e;
 }
 
+TEST_F(BadDatasetTest, NumberOutOfRangeNamesTheLine) {
+  ReplaceLine(3, R"({"image": "frames/002.png", "X_BM": {"translation": [1e400, 0, 0], "quaternion_xyzw": [0, 0, 0, 1]}})");
+  const std::string e = Error();
+  EXPECT_NE(e.find("samples.jsonl:3: a number out of range"), std::string::npos) << e;
+}
+
 TEST_F(BadDatasetTest, MissingImageFileNamesTheLine) {
   fs::remove(dir_ / "frames" / "006.png");
   const std::string e = Error();

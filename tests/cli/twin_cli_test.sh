@@ -80,6 +80,9 @@ expect_text "$work/err" "scene5.pcd was made with 0.050000 m voxels but" "resolu
 printf '{"psi": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]}\n' > "$work/short.jsonl"
 expect_code 2 "12 numbers" -- "$whirl" dry-run --scene "$work/scene.pcd" --samples "$work/short.jsonl" --out "$work/x.jsonl"
 expect_text "$work/err" "short.jsonl:1: field 'psi': psi must have 13 numbers, got 12" "short psi named"
+printf '{"psi": [0.0, -0.75, 0.75, 0.0, -0.7, 0.75, 0.0, -0.65, 0.75, 0, 0, 0, 1]}\n{"psi": [1e400, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13]}\n' > "$work/huge.jsonl"
+expect_code 2 "a number out of range" -- "$whirl" dry-run --scene "$work/scene.pcd" --samples "$work/huge.jsonl" --out "$work/x.jsonl"
+expect_text "$work/err" "huge.jsonl:2: a number out of range" "1e400 named with its line"
 
 # sim calibration: rendered tag views in a task's kitchen, solved against the truth
 expect_code 0 "sim calibration" -- "$whirl" sim calibration --task "$(dirname "$0")/../../assets/tasks/drawer_a.yaml" --out "$work/simcal" --poses 8

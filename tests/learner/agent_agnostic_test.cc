@@ -18,7 +18,6 @@ namespace whirl::learner {
 namespace {
 
 namespace fs = std::filesystem;
-using calibration::Pose;
 
 const fs::path kSource = WHIRL_SOURCE_DIR;
 

@@ -142,6 +142,11 @@ TEST_F(DetectionsFileTest, InvalidJsonNamesTheLine) {
   EXPECT_NE(e.find("invalid JSON"), std::string::npos) << e;
 }
 
+TEST_F(DetectionsFileTest, NumberOutOfRangeNamesTheLine) {
+  const std::string e = Error({kLine0, R"({"frame": 1, "t": 1e400, "hands": []})"});
+  EXPECT_NE(e.find(Where(2) + ": a number out of range"), std::string::npos) << e;
+}
+
 TEST_F(DetectionsFileTest, NanNamesTheLine) {
   const std::string e = Error({kLine0, R"({"frame": 1, "t": NaN, "hands": []})"});
   EXPECT_NE(e.find(Where(2)), std::string::npos) << e;

@@ -20,7 +20,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using calibration::CameraModel;
-using calibration::Pose;
 using Eigen::Matrix3d;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
@@ -218,8 +217,8 @@ Demo MakeDemo(const DemoOptions& o) {
       Matrix3d R_BH;
       R_BH << g.pointing, knuckles.cross(g.pointing), knuckles;
       const Vector3d noise(N(rng), N(rng), N(rng));
-      const Matrix3d R_CH = calibration::RotationExp(3.0 * kDeg * noise) * X_CB.linear() * R_BH;
-      hand.wrist_axis_angle_C = calibration::RotationLog(R_CH);
+      const Matrix3d R_CH = RotationExp(3.0 * kDeg * noise) * X_CB.linear() * R_BH;
+      hand.wrist_axis_angle_C = RotationLog(R_CH);
     }
     if (o.hands && U(rng) >= o.missed) f.hands.push_back(hand);
     // A spurious, low-scored hand of the same side somewhere else: below min_hand_score.

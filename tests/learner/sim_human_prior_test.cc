@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "test_tmp.h"
+#include "whirl/common/statistics.h"
 #include "whirl/learner/detections.h"
 #include "whirl/learner/prior.h"
 #include "whirl/twin/sim_human.h"
@@ -119,12 +120,6 @@ Errors Compare(const HumanPrior& prior, const twin::HumanDemoTruth& t, const std
       what.c_str(), 1e3 * e.interaction_m, 1e3 * e.mid_m, 1e3 * e.end_m, e.frame_interaction,
       e.frame_end, e.k_dot_c);
   return e;
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 // Error bounds, from the analysis in docs/simulated-kitchen-human.md. The target, a

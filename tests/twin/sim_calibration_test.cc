@@ -29,7 +29,7 @@ TEST_P(SimCalibrationTest, SolveRecoversTheTrueCamera) {
   const auto obs = calibration::ExtractObservations(ds, detector, &rejected);
   const calibration::CalibrationResult r = calibration::SolveCameraToBase(ds.camera, ds.tag, obs, rejected, {});
   const double t_mm = (r.X_BC.translation() - truth.X_BC.translation()).norm() * 1e3;
-  const double r_deg = calibration::RotationAngleBetween(r.X_BC.linear(), truth.X_BC.linear()) * 180 / M_PI;
+  const double r_deg = RotationAngleBetween(r.X_BC.linear(), truth.X_BC.linear()) * 180 / M_PI;
   std::printf("%s: %d frames used, RMS %.2f px, X_BC error %.2f mm, %.3f deg\n", GetParam(),
               r.frames_used, r.rms_reprojection_px, t_mm, r_deg);
   EXPECT_LE(t_mm, 5.0);

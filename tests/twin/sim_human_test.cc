@@ -216,7 +216,7 @@ TEST(SimHuman, TruthIsConsistentForEveryShippedTask) {
     for (int i = t.frame_interaction; i <= t.frame_end; ++i) EXPECT_TRUE(t.in_view[i]) << i;
     // calibration.yaml's X_BC: the truth moved by a few mm and mrad.
     EXPECT_LT((t.X_BC_written.translation() - t.X_BC_true.translation()).norm(), 0.02);
-    EXPECT_LT(calibration::RotationAngleBetween(t.X_BC_written.linear(), t.X_BC_true.linear()),
+    EXPECT_LT(RotationAngleBetween(t.X_BC_written.linear(), t.X_BC_true.linear()),
               0.01);
   }
 }
@@ -408,7 +408,7 @@ TEST(SimHuman, CalibrationErrorHasItsSigma) {
     const SimulatedHumanDemo demo(task, o);
     const HumanDemoTruth& t = demo.truth();
     sum_t2 += (t.X_BC_written.translation() - t.X_BC_true.translation()).squaredNorm();
-    sum_r2 += calibration::RotationLog(t.X_BC_written.linear() * t.X_BC_true.linear().transpose())
+    sum_r2 += RotationLog(t.X_BC_written.linear() * t.X_BC_true.linear().transpose())
                   .squaredNorm();
   }
   // 3 * 60 = 180 squared N(0, sigma) draws: the RMS is within 4 / sqrt(2 * 180) = 30 % of sigma
@@ -476,7 +476,7 @@ TEST(SimHuman, WritesEveryFile) {
       calibration::LoadCalibrationYaml(dir / "calibration.yaml");
   // calibration.yaml holds X_BC_written (to the digits it writes), not the truth.
   EXPECT_LT((calibration.X_BC.translation() - t.X_BC_written.translation()).norm(), 1e-9);
-  EXPECT_LT(calibration::RotationAngleBetween(calibration.X_BC.linear(), t.X_BC_written.linear()),
+  EXPECT_LT(RotationAngleBetween(calibration.X_BC.linear(), t.X_BC_written.linear()),
             1e-9);
   EXPECT_GT((calibration.X_BC.translation() - t.X_BC_true.translation()).norm(), 1e-5);
   EXPECT_NEAR(calibration.stddev_translation_m.x(), o.calibration_error_m, 1e-15);

@@ -1,4 +1,4 @@
-#include "whirl/calibration/yaml_file.h"
+#include "whirl/common/yaml_file.h"
 #include "whirl/twin/config.h"
 
 #include <cmath>
@@ -10,7 +10,7 @@ namespace whirl::twin {
 namespace {
 
 // design.md's dry-run config: the shared field reader, plus its vectors and speed maps.
-struct Reader : calibration::YamlFields {
+struct Reader : YamlFields {
   using YamlFields::YamlFields;
   Eigen::Vector3d Vector(const YAML::Node& v, const std::string& key) const {
     const std::vector<double> x = Numbers(v, key, 3);
@@ -31,7 +31,7 @@ struct Reader : calibration::YamlFields {
 
 DryRunConfig LoadDryRunConfigYaml(const std::filesystem::path& path) {
   const std::string file = path.string();
-  const YAML::Node root = calibration::LoadYamlDocument(path);
+  const YAML::Node root = LoadYamlDocument(path);
   const Reader r(file);
   DryRunConfig c;
   if (root.IsNull()) return c;
@@ -68,7 +68,7 @@ DryRunConfig LoadDryRunConfigYaml(const std::filesystem::path& path) {
         else if (k == "clearance_m") c.screen.clearance_m = r.Number(v, key);
         else if (k == "self_clearance_m") c.screen.self_clearance_m = r.Number(v, key);
         else if (k == "contact_radius_m") c.screen.contact_radius_m = r.Number(v, key);
-        else if (k == "gripper_root_joint") c.screen.gripper_root_joint = v.as<std::string>();
+        else if (k == "gripper_root_joint") c.screen.gripper_root_joint = r.String(v, key);
         else if (k == "base_speed_unstowed") c.screen.base_speed_unstowed = r.Number(v, key);
         else if (k == "max_speeds") {
           for (const auto& [joint, speed] : r.Speeds(v, key)) c.screen.max_speeds[joint] = speed;

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "whirl/twin/split_mix.h"
+#include "whirl/common/split_mix.h"
 
 namespace whirl::twin {
 

@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "whirl/calibration/dataset.h"
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 #include "whirl/twin/rgbd_camera.h"
 #include "whirl/twin/scene.h"
 #include "whirl/twin/screen.h"
@@ -53,7 +53,7 @@ void WriteText(const std::filesystem::path& path, const std::string& text) {
 
 std::string PoseYaml(const char* name, const Pose& X) {
   const Eigen::Vector3d t = X.translation();
-  const Eigen::Vector4d q = calibration::QuaternionXyzw(X);
+  const Eigen::Vector4d q = QuaternionXyzw(X);
   char buf[512];
   std::snprintf(buf, sizeof(buf),
                 "%s:\n  translation: [%.17g, %.17g, %.17g]\n  quaternion_xyzw: [%.17g, %.17g, %.17g, %.17g]\n",
@@ -172,7 +172,7 @@ SimCalibrationTruth WriteSimCalibrationDataset(const Task& task, const RobotMode
       j["depth"] = std::string("depth/") + name;
     }
     const Eigen::Vector3d t = X_BM.translation();
-    const Eigen::Vector4d quat = calibration::QuaternionXyzw(X_BM);
+    const Eigen::Vector4d quat = QuaternionXyzw(X_BM);
     j["X_BM"] = {{"translation", {t.x(), t.y(), t.z()}}, {"quaternion_xyzw", {quat[0], quat[1], quat[2], quat[3]}}};
     samples += j.dump() + "\n";
     ++truth.frames;

@@ -16,10 +16,10 @@
 #include <random>
 #include <stdexcept>
 
-#include "whirl/calibration/file_io.h"
+#include "whirl/common/file_io.h"
 #include "whirl/calibration/camera_to_base.h"
-#include "whirl/calibration/pose.h"
-#include "whirl/twin/split_mix.h"
+#include "whirl/common/pose.h"
+#include "whirl/common/split_mix.h"
 
 // The method and the source of every number: docs/simulated-kitchen-human.md.
 
@@ -737,8 +737,8 @@ std::string SimulatedHumanDemo::Plan::Detect(int frame, const Observation* seen)
     h["offset"] = offset;
     if (d.wrist_rotation) {
       const Matrix3d R_CH = X_CW.linear() * X_WH.linear();
-      const Matrix3d R_err = calibration::RotationExp(wrist_bias[k] + d.wrist_noise_rad * n_wrist);
-      const Vector3d aa = calibration::RotationLog(R_err * R_CH);
+      const Matrix3d R_err = RotationExp(wrist_bias[k] + d.wrist_noise_rad * n_wrist);
+      const Vector3d aa = RotationLog(R_err * R_CH);
       h["wrist_axis_angle"] = {Round(aa.x(), 5), Round(aa.y(), 5), Round(aa.z(), 5)};
     }
     hands.push_back(h);
@@ -1146,7 +1146,7 @@ SimulatedHumanDemo::SimulatedHumanDemo(const Task& task, const SimHumanOptions& 
     for (int i = 0; i < 3; ++i) dr[i] = options.calibration_error_rad * Nc(cal);
     t.X_BC_written = task.X_BC;
     t.X_BC_written.translation() += dt;
-    t.X_BC_written.linear() = calibration::RotationExp(dr) * task.X_BC.linear();
+    t.X_BC_written.linear() = RotationExp(dr) * task.X_BC.linear();
   }
   plan_ = std::move(plan);
 }
@@ -1213,7 +1213,7 @@ HumanDemoFrame SimulatedHumanDemo::Frame(int frame, bool render_out_of_view) con
 namespace {
 
 void WriteFile(const std::filesystem::path& path, const std::string& text) {
-  calibration::WriteTextFileAtomically(path, text);
+  WriteTextFileAtomically(path, text);
 }
 
 void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
@@ -1232,7 +1232,7 @@ void EmitVector(YAML::Emitter& out, const char* key, const Vector3d& v) {
 }
 
 void EmitPose(YAML::Emitter& out, const char* key, const Pose& X) {
-  const Eigen::Vector4d q = calibration::QuaternionXyzw(X);
+  const Eigen::Vector4d q = QuaternionXyzw(X);
   out << YAML::Key << key << YAML::Value << YAML::BeginMap;
   EmitVector(out, "translation", X.translation());
   out << YAML::Key << "quaternion_xyzw" << YAML::Value << YAML::Flow << YAML::BeginSeq << q[0]

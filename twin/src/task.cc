@@ -1,4 +1,4 @@
-#include "whirl/calibration/yaml_file.h"
+#include "whirl/common/yaml_file.h"
 #include "whirl/twin/task.h"
 
 #include <algorithm>
@@ -10,7 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 
 namespace whirl::twin {
 namespace {
@@ -59,7 +59,7 @@ const char* TypeName(JointType type) {
 }
 
 // Reads fields of one task file; every message starts with the file and names the field.
-struct Reader : calibration::YamlFields {
+struct Reader : YamlFields {
   using YamlFields::YamlFields;
   YAML::Node Require(const YAML::Node& map, const std::string& key,
                      const std::string& field) const {
@@ -90,7 +90,7 @@ struct Reader : calibration::YamlFields {
         Numbers(Require(v, "translation", field + ".translation"), field + ".translation", 3);
     const Eigen::Vector4d q = Numbers(Require(v, "quaternion_xyzw", field + ".quaternion_xyzw"),
                                       field + ".quaternion_xyzw", 4);
-    return calibration::MakePose(t, q, file() + ": field '" + field + "'");
+    return MakePose(t, q, file() + ": field '" + field + "'");
   }
 };
 
@@ -193,7 +193,7 @@ Task Load(const fs::path& path, const RobotModel* given_robot,
   std::error_code ec;
   if (fs::is_directory(path, ec))
     throw std::invalid_argument(file + ": is a folder, not a task file");
-  const YAML::Node root = calibration::LoadYamlDocument(path);
+  const YAML::Node root = LoadYamlDocument(path);
   const Reader r(file);
   if (!root.IsMap())
     throw std::invalid_argument(file + ": not a task file (a YAML mapping of fields)");

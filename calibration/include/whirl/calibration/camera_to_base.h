@@ -20,7 +20,7 @@
 #include "whirl/calibration/camera_model.h"
 #include "whirl/calibration/dataset.h"
 #include "whirl/calibration/floor.h"
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 #include "whirl/calibration/tag_detector.h"
 
 namespace whirl::calibration {

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "whirl/calibration/camera_model.h"
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 #include "whirl/calibration/tag_detector.h"
 
 namespace whirl::calibration {

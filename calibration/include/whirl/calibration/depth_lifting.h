@@ -13,7 +13,7 @@
 
 #include "whirl/calibration/camera_model.h"
 #include "whirl/calibration/point_cloud.h"
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 
 namespace whirl::calibration {
 

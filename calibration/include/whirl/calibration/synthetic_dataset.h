@@ -13,7 +13,7 @@
 
 #include "whirl/calibration/camera_model.h"
 #include "whirl/calibration/dataset.h"
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 
 namespace whirl::calibration {
 

@@ -15,7 +15,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "whirl/calibration/camera_model.h"
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 
 namespace whirl::calibration {
 

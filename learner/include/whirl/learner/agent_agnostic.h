@@ -12,7 +12,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "whirl/calibration/camera_model.h"
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 #include "whirl/learner/detections.h"
 #include "whirl/learner/video_encoder.h"
 #include "whirl/twin/robot_model.h"
@@ -34,7 +34,7 @@ cv::Mat PersonMask(const cv::Mat& segmentation, cv::Size size, int dilate_px = 1
 /// (the calibration: exact in simulation, estimated on a real robot), dilated by `dilate_px` for
 /// the calibration's and the model's error.
 cv::Mat RobotMask(const twin::RobotModel& robot, const Eigen::VectorXd& q,
-                  const calibration::CameraModel& camera, const calibration::Pose& X_BC,
+                  const calibration::CameraModel& camera, const Pose& X_BC,
                   int dilate_px = 4);
 
 /// The frame with the masked pixels filled from their surroundings (OpenCV's Telea inpainting at

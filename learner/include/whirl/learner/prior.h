@@ -18,7 +18,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "whirl/calibration/camera_model.h"
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 #include "whirl/learner/detections.h"
 #include "whirl/twin/action.h"
 #include "whirl/twin/robot_model.h"
@@ -248,7 +248,7 @@ std::optional<double> HandSurfaceDepthM(const cv::Mat& depth, const std::array<d
 /// valid depth in the hand box at t_interaction or t_end (nor within max_gap_frames of them); the
 /// exceptions of `depth_for_frame` pass through.
 HumanPrior ExtractHumanPrior(const Detections& detections, const DepthForFrame& depth_for_frame,
-                             const calibration::CameraModel& camera, const calibration::Pose& X_BC,
+                             const calibration::CameraModel& camera, const Pose& X_BC,
                              const PriorOptions& options = {});
 
 /// `dir`/%06d.png: how depth (and colour) frames of a video are named by frame index.

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 #include "whirl/learner/prior_trial.h"
 #include "whirl/learner/robot.h"
 #include "whirl/learner/whirl.h"
@@ -33,7 +33,7 @@ class SimTask {
   /// simulated depth frame through `X_BC_estimated`. `task` and `robot` must outlive this object.
   /// Throws std::invalid_argument (naming the task) when the prior cannot be extracted.
   SimTask(const twin::Task& task, const twin::RobotModel& robot, std::uint64_t demo_seed,
-          const calibration::Pose& X_BC_estimated, const SimTaskOptions& options = {});
+          const Pose& X_BC_estimated, const SimTaskOptions& options = {});
   ~SimTask();
   SimTask(const SimTask&) = delete;
   SimTask& operator=(const SimTask&) = delete;
@@ -50,7 +50,7 @@ class SimTask {
   const twin::Task& task_;
   const twin::RobotModel& robot_;
   SimTaskOptions options_;
-  calibration::Pose X_BC_;
+  Pose X_BC_;
   twin::StretchIk ik_;
   PriorTrial prior_trial_;
   std::vector<cv::Mat> human_video_, human_video_raw_;

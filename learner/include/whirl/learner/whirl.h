@@ -29,7 +29,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "whirl/calibration/camera_model.h"
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 #include "whirl/learner/agent_agnostic.h"
 #include "whirl/learner/experiment_store.h"
 #include "whirl/learner/policy.h"
@@ -117,7 +117,7 @@ struct WhirlTask {
   /// The robot's frames' camera model and the calibration X_BC (estimated on a real robot),
   /// for masking the robot.
   calibration::CameraModel camera;
-  calibration::Pose X_BC = calibration::Pose::Identity();
+  Pose X_BC = Pose::Identity();
 };
 
 /// The human video for Φ: frames (any size) scaled to `size`; when `agent_agnostic`, the person

@@ -14,9 +14,10 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "whirl/common/pose.h"
+
 namespace whirl::twin {
 
-using Pose = Eigen::Isometry3d;
 
 enum class JointType { kFixed, kPrismatic, kRevolute, kContinuous, kPlanar };
 

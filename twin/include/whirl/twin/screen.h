@@ -50,8 +50,9 @@ struct Verdict {
   int step = -1;
   /// The link involved (for self_collision, "a/b"); the joint for joint_limit and velocity.
   std::string link;
-  /// For scene_collision: the centre of the voxel involved (B), and the link's distance to its
-  /// cube (m; negative when they overlap). For self_collision: the links' distance.
+  /// For scene_collision: the centre of the obstacle involved (the box of the points measured in
+  /// its voxel; B), and the link's distance to that box (m; negative when they overlap). For
+  /// self_collision: the links' distance.
   std::optional<Eigen::Vector3d> obstacle_B;
   std::optional<double> distance_m;
   std::string detail;

@@ -1,10 +1,10 @@
-#include "whirl/calibration/file_io.h"
+#include "whirl/common/file_io.h"
 
 #include <fstream>
 #include <stdexcept>
 #include <system_error>
 
-namespace whirl::calibration {
+namespace whirl {
 
 void WriteTextFileAtomically(const std::filesystem::path& path, const std::string& text) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
@@ -25,4 +25,4 @@ void WriteTextFileAtomically(const std::filesystem::path& path, const std::strin
   }
 }
 
-}  // namespace whirl::calibration
+}  // namespace whirl

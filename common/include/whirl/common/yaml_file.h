@@ -1,6 +1,6 @@
 #pragma once
-/// @file Opening a YAML file with errors that name it. For the readers of design.md's files in every
-/// module; include it only in .cc files (it brings yaml-cpp).
+/// @file Opening a YAML file with errors that name it. For the readers of the project's files
+/// (docs/file-formats.md) in every module; include it only in .cc files (it brings yaml-cpp).
 
 #include <cstdint>
 #include <filesystem>
@@ -9,7 +9,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-namespace whirl::calibration {
+namespace whirl {
 
 /// The parsed document of `path` (a null node for an empty file). Throws std::invalid_argument
 /// naming the file when it does not exist, is a folder, or is not valid YAML (with yaml-cpp's
@@ -52,4 +52,4 @@ class YamlFields {
   std::string file_;
 };
 
-}  // namespace whirl::calibration
+}  // namespace whirl

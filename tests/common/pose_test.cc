@@ -1,10 +1,10 @@
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 
 #include <random>
 
 #include <gtest/gtest.h>
 
-namespace whirl::calibration {
+namespace whirl {
 namespace {
 
 TEST(PoseTest, ExpLogRoundTrip) {
@@ -47,4 +47,4 @@ TEST(PoseTest, NearestRotationOfARotationIsItself) {
 }
 
 }  // namespace
-}  // namespace whirl::calibration
+}  // namespace whirl

@@ -6,7 +6,7 @@
 
 #include <Eigen/Geometry>
 
-namespace whirl::calibration {
+namespace whirl {
 
 /// A rigid transform X_AB (rotation R_AB, translation p_AB in metres).
 using Pose = Eigen::Isometry3d;
@@ -31,4 +31,4 @@ double RotationAngleBetween(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R
 /// The nearest rotation (Frobenius) to a 3x3 matrix.
 Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& M);
 
-}  // namespace whirl::calibration
+}  // namespace whirl

@@ -1,11 +1,11 @@
 #pragma once
 /// @file The seed mixer of whirl's random streams (SplitMix64's finaliser, Steele, Lea and Flood
-/// 2014), so that a draw is a function of (seed, stream, index): the twin's simulations and the
+/// 2014), so that a draw is a function of (seed, stream, index): the simulations' noise and the
 /// learner's DeriveSeed.
 
 #include <cstdint>
 
-namespace whirl::twin {
+namespace whirl {
 
 inline std::uint64_t SplitMix(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ULL;
@@ -14,4 +14,4 @@ inline std::uint64_t SplitMix(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-}  // namespace whirl::twin
+}  // namespace whirl

@@ -1,4 +1,4 @@
-#include "whirl/calibration/pose.h"
+#include "whirl/common/pose.h"
 
 #include <cmath>
 #include <sstream>
@@ -6,7 +6,7 @@
 
 #include <Eigen/SVD>
 
-namespace whirl::calibration {
+namespace whirl {
 
 Pose MakePose(const Eigen::Vector3d& translation, const Eigen::Vector4d& quaternion_xyzw,
               const std::string& where) {
@@ -58,4 +58,4 @@ Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& M) {
   return svd.matrixU() * D * svd.matrixV().transpose();
 }
 
-}  // namespace whirl::calibration
+}  // namespace whirl
