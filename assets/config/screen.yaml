@@ -1,5 +1,5 @@
 # Default configuration of `whirl dry-run --config` (the built-in defaults, written out).
-# Every key is optional. Frames and units: design.md (B, m, rad, s).
+# Every key is optional. Frames and units: docs/notation.md (B, m, rad, s).
 scene:
   resolution_m: 0.02          # obstacle voxel edge
   floor_height_m: 0.05        # points below are the floor (3σ of D415 noise at 2.5 m)
@@ -12,8 +12,8 @@ trajectory:
   max_step_rad: 0.0349066     # 2 degrees
   gripper_s: 1.0              # closing or opening the gripper
   fallback_speed: 0.5
-  base_speed_unstowed: 0.1    # stretch.md: base limit unless lift < 0.3 m, arm < 0.03 m
-  speeds:                     # default joint speeds, stretch.md
+  base_speed_unstowed: 0.1    # the Stretch's base limit unless lift < 0.3 m, arm < 0.03 m
+  speeds:                     # the Stretch's default joint speeds (docs/notation.md)
     translate_mobile_base: 0.12
     rotate_mobile_base: 0.5
     joint_lift: 0.11
@@ -29,7 +29,7 @@ screen:
   contact_radius_m: 0.10       # gripper may touch the scene this close to w_interaction
   gripper_root_joint: joint_wrist_roll
   base_speed_unstowed: 0.1
-  max_speeds:                  # maximum joint speeds, stretch.md
+  max_speeds:                  # the Stretch's maximum joint speeds (docs/notation.md)
     translate_mobile_base: 0.3
     rotate_mobile_base: 1.0
     joint_lift: 0.15

@@ -1,16 +1,16 @@
 <?xml version="1.0"?>
 <!--
   whirl's simplified Hello Robot Stretch (SE3, dex wrist, standard gripper) with primitive
-  collision shapes. Numbers are from shared/stretch.md; README.md next to this file gives the
+  collision shapes. Numbers are the published Stretch specifications; README.md next to this file gives the
   source of each and lists what is assumed. Metres and radians.
 
-  Frames. The root link base_frame is B (design.md): REP-103 (x forward, y left, z up), origin on
+  Frames. The root link base_frame is B (docs/notation.md): REP-103 (x forward, y left, z up), origin on
   the floor under the base centre, where the base stood when the episode started. The base's
   odometry is two joints from B: translate_mobile_base (along x of B) then rotate_mobile_base
   (about z). Every link frame is parallel to B when all joints are 0.
 
   The arm reaches out along -y of B (the robot's right). At zero wrist angles the gripper points
-  straight out along the arm (-y of B) with its fingers side by side horizontally (design.md,
+  straight out along the arm (-y of B) with its fingers side by side horizontally (docs/notation.md,
   Psi 9-11). Wrist sign conventions, with all frames parallel to B at zero:
     joint_wrist_yaw   axis +z: positive turns the pointing axis from -y towards +x (yaw pi/2
                       points the gripper forward, along +x of B; the stowed gripper folds back
@@ -22,7 +22,7 @@
   So R_B,gripper = Rz(base yaw + wrist yaw) * Rx(-pitch) * Ry(-roll) when the base rotation is the
   only other rotation.
 
-  Joints without a <limit velocity> from stretch.md's table have the URDF's required effort
+  Joints without a <limit velocity> from the published table have the URDF's required effort
   attribute set to 100: whirl does not use effort.
 -->
 <robot name="stretch">
@@ -112,7 +112,7 @@
   </link>
 
   <joint name="joint_lift" type="prismatic">
-    <!-- stretch.md's (-0.037, 0.167, 0) in the mast frame whose y is vertical. At 0 the carriage
+    <!-- The published (-0.037, 0.167, 0) in the mast frame whose y is vertical. At 0 the carriage
          frame is 0.1954 m above the floor, at 1.10 m it is 1.2954 m. -->
     <parent link="link_mast"/>
     <child link="link_lift"/>

@@ -1,4 +1,4 @@
-# Colour intrinsics of an Intel RealSense D415 at 640 x 480 (ROS camera_info YAML, design.md):
+# Colour intrinsics of an Intel RealSense D415 at 640 x 480 (ROS camera_info YAML, docs/file-formats.md):
 # nominal values of the kind a D415 reports (fx = fy ~ 615 px: 55 x 43 degrees at 640 x 480),
 # not the calibration of a particular unit. The tasks of the train split use this file; replace
 # it with your camera's camera.yaml (e.g. from `whirl calibrate solve`) for a real kitchen.
