@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package whirl needs (the list in shared/design.md, plus the build tools).
+# Installs every Debian 12 package whirl needs: the libraries of the module table in
+# docs/architecture.md, the build and test tools, and FCL and octomap for bench_screen_fcl.
 # Idempotent: when everything is present it prints nothing and touches nothing.
 set -euo pipefail
 

@@ -1,6 +1,7 @@
 #include "whirl/twin/scene.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -273,10 +274,10 @@ double Scene::DistanceLowerBound(const Eigen::Vector3d& p_B) const {
 }
 
 std::string SceneResolutionComment(double resolution_m) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "whirl_scene resolution_m " << resolution_m;
-  return s.str();
+  // The shortest text that reads back as the same double ("0.05", not "0.050000000000000003").
+  char text[32];
+  const auto end = std::to_chars(text, text + sizeof(text), resolution_m).ptr;
+  return "whirl_scene resolution_m " + std::string(text, end);
 }
 
 std::optional<double> SceneResolutionFromComments(const std::vector<std::string>& comments,

@@ -242,9 +242,10 @@ Verdict Screen::SelfCollisionAtCurrentPose() const {
   const Impl& m = *impl_;
   m.UpdateCentres();
   Verdict v;
+  const double threshold = options_.self_clearance_m - kDistanceToleranceM;  // as the scene's
   for (const auto& [a, b] : self_pairs_) {
-    const double d = m.LinkLinkDistance(a, b, options_.self_clearance_m - kDistanceToleranceM);
-    if (d < options_.self_clearance_m - kDistanceToleranceM) {
+    const double d = m.LinkLinkDistance(a, b, threshold);
+    if (d < threshold) {
       v.ok = false;
       v.reason = "self_collision";
       v.link = robot_.links()[a].name + "/" + robot_.links()[b].name;
@@ -275,7 +276,8 @@ Verdict Screen::SceneCollisionAtCurrentPose(const TrajectoryStep* step,
   const Impl& m = *impl_;
   Verdict v;
   // Within a nanometre of the clearance is at the clearance: faces on the voxel grid (the base's
-  // at y = ±0.18 m) are exactly 2 cm from a cube, which rounding must not turn into a collision.
+  // at y = ±0.18 m) are exactly 2 cm from a box that fills its voxel, which rounding must not
+  // turn into a collision.
   const double clearance = options_.clearance_m - kDistanceToleranceM;
   const double radius = options_.contact_radius_m;
   // The contact zone applies at the end of segment 2 (the approach's last contact_radius_m,
