@@ -30,18 +30,22 @@ find_package(assimp REQUIRED)
 find_package(Torch REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
 
 # Debian's BulletConfig.cmake gives relative paths; the double-precision build matches Eigen's
-# doubles. An imported target keeps the flags in one place.
+# doubles. Imported targets keep the flags in one place: bullet_collision (GJK, convex hulls) for
+# the twin, bullet (with the dynamics) for the simulator alone.
+add_library(whirl_bullet_collision INTERFACE)
+target_include_directories(whirl_bullet_collision SYSTEM INTERFACE /usr/include/bullet)
+target_compile_definitions(whirl_bullet_collision INTERFACE BT_USE_DOUBLE_PRECISION)
+target_link_libraries(whirl_bullet_collision INTERFACE BulletCollision-float64 LinearMath-float64)
+add_library(whirl::bullet_collision ALIAS whirl_bullet_collision)
 add_library(whirl_bullet INTERFACE)
-target_include_directories(whirl_bullet SYSTEM INTERFACE /usr/include/bullet)
-target_compile_definitions(whirl_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
-target_link_libraries(whirl_bullet INTERFACE BulletDynamics-float64 BulletCollision-float64
-                                             LinearMath-float64)
+target_link_libraries(whirl_bullet INTERFACE BulletDynamics-float64 whirl_bullet_collision)
 add_library(whirl::bullet ALIAS whirl_bullet)
 
 add_subdirectory(common)
 add_subdirectory(calibration)
 add_subdirectory(twin)
 add_subdirectory(learner)
+add_subdirectory(sim)
 add_subdirectory(apps)
 
 if(WHIRL_BUILD_TESTS)

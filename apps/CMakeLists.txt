@@ -3,7 +3,6 @@ add_executable(whirl
   calibrate_command.cc
   demo_command.cc
   plot.cc
-  sim_setup.cc
   study_command.cc
   train_command.cc
   prior_command.cc
@@ -13,5 +12,5 @@ add_executable(whirl
   twin_pictures.cc
 )
 target_compile_definitions(whirl PRIVATE WHIRL_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-target_link_libraries(whirl PRIVATE whirl::calibration whirl::twin whirl::learner yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(whirl PRIVATE whirl::calibration whirl::twin whirl::learner whirl::sim yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json
                                     opencv_core opencv_imgproc opencv_imgcodecs)

@@ -21,13 +21,13 @@
 #include "commands.h"
 #include "plot.h"
 #include "progress.h"
-#include "sim_setup.h"
 #include "whirl/common/file_io.h"
 #include "whirl/learner/experiment_store.h"
-#include "whirl/learner/sim_experiment.h"
 #include "whirl/learner/video_encoder.h"
 #include "whirl/learner/whirl.h"
-#include "whirl/twin/task.h"
+#include "whirl/sim/setup.h"
+#include "whirl/sim/sim_task.h"
+#include "whirl/sim/task.h"
 
 namespace whirl::apps {
 namespace {
@@ -67,7 +67,7 @@ void RunDemo(const DemoOptions& options) {
   std::vector<fs::path> task_files;
   for (const std::string& name : options.tasks) task_files.push_back(tasks_dir / (name + ".yaml"));
 
-  SimSetupOptions setup_options;
+  sim::SimSetupOptions setup_options;
   setup_options.calibration_poses = options.quick ? 12 : 20;
   setup_options.calibration_seed = options.seed;
   setup_options.demo_seed = options.seed + 1;
@@ -75,7 +75,7 @@ void RunDemo(const DemoOptions& options) {
               "   demonstration; the twin's scene through the estimated calibration\n",
               setup_options.calibration_poses);
   std::fflush(stdout);
-  const SimSetup setup(task_files, out / "calibration", setup_options, [](const std::string& line) {
+  const sim::SimSetup setup(task_files, out / "calibration", setup_options, [](const std::string& line) {
     std::printf("  %s\n", line.c_str());
     std::fflush(stdout);
   });
@@ -92,25 +92,25 @@ void RunDemo(const DemoOptions& options) {
               "p(explore) %.2f\n",
               config.iterations, config.samples, config.test_samples, config.elites, config.explore_probability);
   std::fflush(stdout);
-  Progress progress("samples", SamplesPerRun(config, setup));
+  Progress progress("samples", sim::SamplesPerRun(config, setup));
   const std::vector<learner::SampleRecord> records =
-      RunExperiment(config, setup, out / "experiment", [&](int done, int) { progress.Update(done); });
+      sim::RunExperiment(config, setup, out / "experiment", [&](int done, int) { progress.Update(done); });
 
   // Summaries from the record (success labels: evaluation only).
-  const RecordCounts counts = CountRecord(records, config.iterations);
-  Json results = ExperimentResults(std::string("whirl demo") + (options.quick ? " --quick" : "") +
+  const sim::RecordCounts counts = sim::CountRecord(records, config.iterations);
+  Json results = sim::ExperimentResults(std::string("whirl demo") + (options.quick ? " --quick" : "") +
                                        " --seed " + std::to_string(options.seed),
                                    options.seed, setup, counts, config.iterations);
   std::printf("\n%-13s %-5s %-9s %8s %8s %8s  %s\n", "task", "split", "iteration", "executed", "success",
               "rate", "screened out (reason: draws)");
   for (const auto& t : setup.tasks()) {
-    const std::vector<Counts>& per = counts.at(t->name);
+    const std::vector<sim::Counts>& per = counts.at(t->name);
     for (int it = 0; it < config.iterations; ++it) {
-      const Counts& c = per[it];
+      const sim::Counts& c = per[it];
       std::string why;
       for (const auto& [reason, n] : c.screened_out) why += reason + ": " + std::to_string(n) + "  ";
-      std::printf("%-13s %-5s %-9d %8d %8d %8s  %s\n", t->name.c_str(), twin::ToString(t->split), it,
-                  c.executed, c.success, Percent(Rate(c)).c_str(), why.empty() ? "none" : why.c_str());
+      std::printf("%-13s %-5s %-9d %8d %8d %8s  %s\n", t->name.c_str(), sim::ToString(t->split), it,
+                  c.executed, c.success, Percent(sim::Rate(c)).c_str(), why.empty() ? "none" : why.c_str());
     }
   }
   WriteTextFileAtomically(out / "results.json", results.dump(2) + "\n");
@@ -126,7 +126,7 @@ void RunDemo(const DemoOptions& options) {
   for (int it = 0; it < config.iterations; ++it) report << "---|";
   report << "\n";
   for (const auto& t : setup.tasks()) {
-    report << "| " << t->name << " | " << twin::ToString(t->split) << " |";
+    report << "| " << t->name << " | " << sim::ToString(t->split) << " |";
     for (const Json& r : results["about"]["instances"][t->name]["rates"]) report << " " << Percent(r) << " |";
     report << "\n";
   }

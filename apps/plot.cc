@@ -1,5 +1,6 @@
 #include "plot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -99,6 +100,55 @@ void WritePng(const std::string& path, const cv::Mat& image) {
     ok = false;
   }
   if (!ok) throw std::runtime_error(path + ": cannot write the PNG");
+}
+
+void DrawLearningCurves(const Json& results, const std::vector<std::string>& methods,
+                        const std::string& title, int iterations, const std::filesystem::path& path) {
+  const cv::Scalar colours[] = {{200, 80, 30}, {40, 160, 40}, {40, 40, 200}, {150, 60, 150}, {0, 140, 200}};
+  std::vector<std::string> types, splits;
+  for (const std::string& m : methods) {
+    if (!results.contains(m)) continue;
+    for (const auto& [type, by_split] : results[m].items()) {
+      if (std::find(types.begin(), types.end(), type) == types.end()) types.push_back(type);
+      for (const auto& [split, rates] : by_split.items()) {
+        if (std::find(splits.begin(), splits.end(), split) == splits.end()) splits.push_back(split);
+      }
+    }
+  }
+  std::sort(splits.begin(), splits.end(), [](const std::string& a, const std::string& b) { return a > b; });  // train first
+  const int panel_w = 380, panel_h = 280, header = 30;
+  const int cols = std::max<int>(1, types.size()), rows = std::max<int>(1, splits.size());
+  cv::Mat canvas(header + rows * panel_h, cols * panel_w, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(canvas, title, {10, 21}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
+  for (int r = 0; r < static_cast<int>(splits.size()); ++r) {
+    for (int c = 0; c < static_cast<int>(types.size()); ++c) {
+      Chart chart;
+      chart.title = types[c] + ", " + splits[r] + " instances";
+      chart.x_label = "iteration";
+      chart.y_label = "success rate";
+      chart.x_min = -0.2;
+      chart.x_max = iterations - 0.8;
+      chart.y_min = 0.0;
+      chart.y_max = 1.05;
+      int k = 0;
+      for (const std::string& m : methods) {
+        Series s;
+        s.kind = Series::Kind::kLine;
+        s.colour = colours[k++ % 5];
+        s.label = m;
+        if (!results.contains(m) || !results[m].contains(types[c]) || !results[m][types[c]].contains(splits[r])) continue;
+        const Json& rates = results[m][types[c]][splits[r]];
+        for (std::size_t i = 0; i < rates.size(); ++i) {
+          if (rates[i].is_null()) continue;
+          s.x.push_back(static_cast<double>(i));
+          s.y.push_back(rates[i].get<double>());
+        }
+        chart.series.push_back(s);
+      }
+      chart.Draw(canvas, cv::Rect(c * panel_w, header + r * panel_h, panel_w, panel_h));
+    }
+  }
+  WritePng(path.string(), canvas);
 }
 
 }  // namespace whirl::apps

@@ -1,8 +1,11 @@
 #pragma once
-// Small PNG charts for people (residual plots now, learning curves later), drawn with OpenCV.
+// Small PNG charts for people (residual plots, learning curves), drawn with OpenCV.
 
+#include <filesystem>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include <opencv2/core.hpp>
 
@@ -33,5 +36,13 @@ struct Chart {
 
 /// Writes a PNG; throws std::runtime_error naming the file when it cannot.
 void WritePng(const std::string& path, const cv::Mat& image);
+
+/// results.json as the commands write it.
+using Json = nlohmann::ordered_json;
+
+/// A PNG of results.json's rates: a panel per task type (columns) and split (rows), a line per
+/// method. Throws std::runtime_error naming the file when it cannot be written.
+void DrawLearningCurves(const Json& results, const std::vector<std::string>& methods,
+                        const std::string& title, int iterations, const std::filesystem::path& path);
 
 }  // namespace whirl::apps

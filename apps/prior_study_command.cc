@@ -23,25 +23,25 @@
 #include "plot.h"
 #include "progress.h"
 #include "whirl/common/statistics.h"
-#include "whirl/learner/prior_trial.h"
+#include "whirl/sim/prior_trial.h"
+#include "whirl/sim/task.h"
 #include "whirl/twin/config.h"
-#include "whirl/twin/task.h"
 
 namespace whirl::apps {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string CsvLine(const learner::PriorTrial& r, const twin::Task& task) {
+std::string CsvLine(const sim::PriorTrial& r, const sim::Task& task) {
   std::ostringstream s;
   s.precision(5);
-  s << r.task << ',' << twin::ToString(task.type) << ',' << twin::ToString(task.split) << ',' << r.seed << ','
+  s << r.task << ',' << sim::ToString(task.type) << ',' << sim::ToString(task.split) << ',' << r.seed << ','
     << (r.prior_ok ? 1 : 0) << ',' << r.error_interaction_m << ',' << r.error_mid_m << ',' << r.error_end_m << ','
     << r.frame_error_interaction << ',' << r.frame_error_end << ',' << r.closing_to_bar_rad * 180.0 / M_PI << ','
     << r.prior.psi.v[12] << ',' << r.prior.orientation_from << ',' << r.prior.psi.v[9] * 180.0 / M_PI << ','
     << r.prior.reach.joint << ',' << r.prior.reach.kept_arc_fraction << ','
     << r.verdict.reason << ',' << (r.executed ? 1 : 0) << ','
-    << (r.outcome.grasped ? 1 : 0) << ',' << twin::ToString(r.outcome.grasp_end) << ','
+    << (r.outcome.grasped ? 1 : 0) << ',' << sim::ToString(r.outcome.grasp_end) << ','
     << r.outcome.object_displacement << ',' << (r.success ? 1 : 0) << ",\"";
   std::string why = !r.prior_ok       ? r.prior_error
                     : !r.executed       ? "step " + std::to_string(r.verdict.step) + ": " + r.verdict.detail
@@ -90,16 +90,16 @@ void AddSimPriorStudyCommand(CLI::App& sim, int* exit_code) {
   cmd->callback([=] {
     if (*seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
     if (*threads < 1) throw std::invalid_argument("--threads must be >= 1");
-    const std::vector<twin::Task> tasks =
-        twin::LoadTasks(*tasks_dir, *split == "all" ? std::nullopt : std::optional<std::string>(*split));
+    const std::vector<sim::Task> tasks =
+        sim::LoadTasks(*tasks_dir, *split == "all" ? std::nullopt : std::optional<std::string>(*split));
     // One robot for the whole study: the tasks' own (they must agree) or --robot.
     if (robot_file->empty()) {
-      for (const twin::Task& t : tasks) twin::RequireSameRobot(tasks.front(), t, "choose it with --robot");
+      for (const sim::Task& t : tasks) sim::RequireSameRobot(tasks.front(), t, "choose it with --robot");
     }
     const twin::RobotModel robot =
         twin::RobotModel::LoadUrdf(robot_file->empty() ? tasks.front().robot_urdf : fs::path(*robot_file));
     const twin::StretchIk ik(robot);
-    learner::PriorTrialOptions options;
+    sim::PriorTrialOptions options;
     if (!config->empty()) options.dry_run = twin::LoadDryRunConfigYaml(*config);
     options.screen = !*no_screen;
     options.execution.enabled = !*exact;
@@ -122,7 +122,7 @@ void AddSimPriorStudyCommand(CLI::App& sim, int* exit_code) {
     for (int t = 0; t < static_cast<int>(tasks.size()); ++t) {
       for (int s = 0; s < *seeds; ++s) jobs.push_back({t, *first_seed + static_cast<std::uint64_t>(s)});
     }
-    std::vector<learner::PriorTrial> results(jobs.size());
+    std::vector<sim::PriorTrial> results(jobs.size());
     std::atomic<std::size_t> next{0};
     std::mutex mutex;
     int done = 0;
@@ -130,9 +130,9 @@ void AddSimPriorStudyCommand(CLI::App& sim, int* exit_code) {
     std::string failure;
     auto worker = [&] {
       for (std::size_t i = next++; i < jobs.size(); i = next++) {
-        const twin::Task& task = tasks[jobs[i].task];
+        const sim::Task& task = tasks[jobs[i].task];
         try {
-          learner::PriorTrial r = learner::RunPriorTrial(task, robot, ik, jobs[i].seed, options);
+          sim::PriorTrial r = sim::RunPriorTrial(task, robot, ik, jobs[i].seed, options);
           std::lock_guard<std::mutex> lock(mutex);
           csv << CsvLine(r, task);
           csv.flush();
@@ -153,10 +153,10 @@ void AddSimPriorStudyCommand(CLI::App& sim, int* exit_code) {
     // Per task type (and split), then the whole.
     std::map<std::string, TypeSummary> by_group;
     for (std::size_t i = 0; i < jobs.size(); ++i) {
-      const twin::Task& task = tasks[jobs[i].task];
-      const learner::PriorTrial& r = results[i];
-      for (const std::string& key : {std::string(twin::ToString(task.type)),
-                                     std::string(twin::ToString(task.type)) + "/" + twin::ToString(task.split)}) {
+      const sim::Task& task = tasks[jobs[i].task];
+      const sim::PriorTrial& r = results[i];
+      for (const std::string& key : {std::string(sim::ToString(task.type)),
+                                     std::string(sim::ToString(task.type)) + "/" + sim::ToString(task.split)}) {
         TypeSummary& g = by_group[key];
         ++g.trials;
         if (!r.prior_ok) {
@@ -177,7 +177,7 @@ void AddSimPriorStudyCommand(CLI::App& sim, int* exit_code) {
         g.grasped += r.outcome.grasped ? 1 : 0;
         g.successes += r.success ? 1 : 0;
         ++g.reasons[r.success            ? std::string("success")
-                    : r.outcome.grasped  ? std::string("grasp ") + twin::ToString(r.outcome.grasp_end)
+                    : r.outcome.grasped  ? std::string("grasp ") + sim::ToString(r.outcome.grasp_end)
                     : r.outcome.stopped  ? std::string("robot stopped before the grasp")
                                          : std::string("closed without a grasp")];
       }

@@ -19,15 +19,15 @@
 #include "progress.h"
 #include "whirl/calibration/camera_to_base.h"
 #include "whirl/learner/prior.h"
+#include "whirl/sim/calibration_views.h"
+#include "whirl/sim/execution_error.h"
+#include "whirl/sim/human_demo.h"
+#include "whirl/sim/kitchen_view.h"
+#include "whirl/sim/physics.h"
+#include "whirl/sim/task.h"
 #include "whirl/twin/config.h"
-#include "whirl/twin/execution_error.h"
-#include "whirl/twin/physics.h"
 #include "whirl/twin/screen.h"
-#include "whirl/twin/sim_calibration.h"
-#include "whirl/twin/sim_human.h"
-#include "whirl/twin/sim_view.h"
 #include "whirl/twin/stretch_ik.h"
-#include "whirl/twin/task.h"
 #include "whirl/twin/trajectory.h"
 
 namespace whirl::apps {
@@ -41,8 +41,8 @@ void WriteImage(const fs::path& path, const cv::Mat& image) {
 
 // `sim run`'s picture: six frames of the episode in a row above the object joint over time.
 void WriteEpisodePicture(const fs::path& path, const std::vector<cv::Mat>& frames, const std::vector<double>& t_s,
-                         const std::vector<double>& object_q, const twin::Task& task,
-                         const twin::EpisodeOutcome& outcome) {
+                         const std::vector<double>& object_q, const sim::Task& task,
+                         const sim::EpisodeOutcome& outcome) {
   const int tiles = std::min<int>(6, static_cast<int>(frames.size()));
   const int tile_w = 320, tile_h = frames.empty() ? 240 : tile_w * frames[0].rows / frames[0].cols;
   cv::Mat canvas(tile_h + 380, tile_w * 3, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -64,11 +64,11 @@ void WriteEpisodePicture(const fs::path& path, const std::vector<cv::Mat>& frame
   chart.series.push_back(s);
   chart.x_min = 0;
   chart.x_max = t_s.empty() ? 1 : std::max(1.0, t_s.back());
-  double lo = twin::SuccessPosition(task), hi = lo;
+  double lo = sim::SuccessPosition(task), hi = lo;
   for (double q : object_q) lo = std::min(lo, q), hi = std::max(hi, q);
   chart.y_min = lo - 0.05 * (hi - lo + 0.01);
   chart.y_max = hi + 0.05 * (hi - lo + 0.01);
-  chart.rules.push_back({twin::SuccessPosition(task), cv::Scalar(40, 160, 40), "success"});
+  chart.rules.push_back({sim::SuccessPosition(task), cv::Scalar(40, 160, 40), "success"});
   chart.Draw(canvas, cv::Rect(0, tile_h + 10, tile_w * 3, 360));
   WritePng(path.string(), canvas);
 }
@@ -83,7 +83,7 @@ void AddSimCommands(CLI::App& app, int* exit_code) {
         "calibration", "Render tag views of the Stretch's gripper as a calibration dataset (with ground truth)");
     auto task = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
-    auto options = std::make_shared<twin::SimCalibrationOptions>();
+    auto options = std::make_shared<sim::SimCalibrationOptions>();
     auto no_depth = std::make_shared<bool>(false);
     cmd->add_option("--task", *task, "Task YAML (assets/tasks/*.yaml): kitchen, camera, robot placement")
         ->required()
@@ -95,12 +95,12 @@ void AddSimCommands(CLI::App& app, int* exit_code) {
     cmd->add_option("--tag-size", options->tag_size_m, "Edge of the black square (m)")->capture_default_str();
     cmd->add_flag("--no-depth", *no_depth, "Write no depth frames");
     cmd->callback([=] {
-      const twin::Task t = twin::LoadTaskYaml(*task);
+      const sim::Task t = sim::LoadTaskYaml(*task);
       const twin::RobotModel robot = twin::RobotModel::LoadUrdf(t.robot_urdf);
-      twin::SimCalibrationOptions o = *options;
+      sim::SimCalibrationOptions o = *options;
       o.depth = !*no_depth;
       std::fprintf(stderr, "rendering %d tag views in %s...\n", o.poses, t.name.c_str());
-      const twin::SimCalibrationTruth truth = twin::WriteSimCalibrationDataset(t, robot, o, *out);
+      const sim::SimCalibrationTruth truth = sim::WriteSimCalibrationDataset(t, robot, o, *out);
       const Eigen::Vector3d p = truth.X_BC.translation();
       std::printf("wrote %d frames (%d poses drawn) to %s; true X_BC translation [%.4f, %.4f, %.4f] m "
                   "(ground_truth.yaml)\n",
@@ -130,8 +130,8 @@ void AddSimCommands(CLI::App& app, int* exit_code) {
     cmd->add_flag("--exact-calibration", *exact, "Write the true X_BC to calibration.yaml (no calibration error)");
     cmd->add_flag("--no-wrist", *no_wrist, "Write no FrankMocap wrist rotations");
     cmd->callback([=] {
-      const twin::Task t = twin::LoadTaskYaml(*task);
-      twin::SimHumanOptions o;
+      const sim::Task t = sim::LoadTaskYaml(*task);
+      sim::SimHumanOptions o;
       if (cmd->count("--seed")) o.seed = *seed;
       o.fps = *fps;
       if (!hand->empty()) o.hand = *hand;
@@ -139,7 +139,7 @@ void AddSimCommands(CLI::App& app, int* exit_code) {
       if (*exact) o.calibration_error_m = o.calibration_error_rad = 0.0;
       o.detector.wrist_rotation = !*no_wrist;
       std::unique_ptr<Progress> bar;
-      const twin::HumanDemoTruth truth = twin::WriteSimHumanDemo(t, o, *out, [&](int done, int total) {
+      const sim::HumanDemoTruth truth = sim::WriteSimHumanDemo(t, o, *out, [&](int done, int total) {
         if (!bar) bar = std::make_unique<Progress>("rendering " + t.name + " demonstration", total);
         bar->Update(done);
       });
@@ -185,15 +185,15 @@ void AddSimCommands(CLI::App& app, int* exit_code) {
                   "The robot follows the commanded joints exactly (no execution error; docs/simulated-kitchen.md)");
     cmd->callback([=] {
       if (!(*fps > 0.0)) throw std::invalid_argument("--fps must be > 0");
-      const twin::Task t = twin::LoadTaskYaml(*task);
+      const sim::Task t = sim::LoadTaskYaml(*task);
       const twin::RobotModel robot = twin::RobotModel::LoadUrdf(t.robot_urdf);
       const twin::Psi psi = learner::LoadPriorPsi(*psi_path);
       const twin::DryRunConfig cfg = config->empty() ? twin::DryRunConfig{} : twin::LoadDryRunConfigYaml(*config);
       const Pose X_BC = calib->empty() ? t.X_BC : calibration::LoadCalibrationYaml(*calib).X_BC;
       const twin::StretchIk ik(robot);
-      const Eigen::VectorXd q_start = twin::StartPositions(t, robot);
+      const Eigen::VectorXd q_start = sim::StartPositions(t, robot);
       const twin::Trajectory trajectory = twin::MakeTrajectory(robot, ik, q_start, psi, cfg.trajectory);
-      const twin::Scene scene = twin::SimScene(t, robot, X_BC, cfg.scene, *seed);
+      const twin::Scene scene = sim::SimScene(t, robot, X_BC, cfg.scene, *seed);
       const twin::Screen screen(robot, scene, cfg.screen);
       const twin::Verdict verdict = screen.Check(trajectory);
       const fs::path dir(*out);
@@ -215,20 +215,20 @@ void AddSimCommands(CLI::App& app, int* exit_code) {
         return;
       }
       for (const char* sub : {"frames", "depth", "labels"}) fs::create_directories(dir / sub);
-      const twin::SimKitchenView view(t, robot, *scale);
+      const sim::SimKitchenView view(t, robot, *scale);
       std::vector<cv::Mat> frames;
       std::vector<double> t_s, object_q;
       const int object_index = t.kitchen.joints()[t.kitchen.JointIndex(t.object_joint)].q_index;
       int index = 0;
       Progress progress("episode", static_cast<int>(trajectory.duration_s() * *fps) + 1);
-      twin::ExecutionErrorOptions execution;
+      sim::ExecutionErrorOptions execution;
       execution.enabled = !*exact;
-      const twin::EpisodeOutcome outcome = twin::RunEpisode(
-          t, robot, twin::WithExecutionError(robot, trajectory, execution, *seed), {},
-          [&](const twin::EpisodeFrame& f) {
-            twin::RgbdOptions o;
+      const sim::EpisodeOutcome outcome = sim::RunEpisode(
+          t, robot, sim::WithExecutionError(robot, trajectory, execution, *seed), {},
+          [&](const sim::EpisodeFrame& f) {
+            sim::RgbdOptions o;
             o.seed = *seed * 100003 + static_cast<std::uint64_t>(index);
-            const twin::RgbdFrame r = view.Render(f.q_kitchen, &f.q_robot, o);
+            const sim::RgbdFrame r = view.Render(f.q_kitchen, &f.q_robot, o);
             WriteImage(learner::FramePath(dir / "frames", index), r.colour_bgr);
             WriteImage(learner::FramePath(dir / "depth", index), r.depth_mm);
             WriteImage(learner::FramePath(dir / "labels", index), r.label);
@@ -238,14 +238,14 @@ void AddSimCommands(CLI::App& app, int* exit_code) {
             progress.Update(++index);
           },
           1.0 / *fps);
-      record["outcome"] = nlohmann::json::parse(twin::OutcomeJson(outcome, t));
+      record["outcome"] = nlohmann::json::parse(sim::OutcomeJson(outcome, t));
       record["frames"] = index;
       record["fps"] = *fps;
       std::ofstream(dir / "outcome.json") << record.dump(2) << "\n";
       WriteEpisodePicture(dir / "episode.png", frames, t_s, object_q, t, outcome);
       std::printf("%s: %s moved %.3f (needs %.3f); grasp %s%s; %zu contacts%s\n", outcome.success ? "success" : "failure",
                   t.object_joint.c_str(), outcome.object_displacement, t.success.joint_displacement_min,
-                  outcome.grasped ? "taken, " : "not taken", outcome.grasped ? twin::ToString(outcome.grasp_end) : "",
+                  outcome.grasped ? "taken, " : "not taken", outcome.grasped ? sim::ToString(outcome.grasp_end) : "",
                   outcome.contacts.size(), outcome.stopped ? ("; robot stopped: " + outcome.stop_reason).c_str() : "");
       std::printf("wrote %d frames, outcome.json and episode.png to %s\n", index, out->c_str());
       *exit_code = 0;

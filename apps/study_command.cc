@@ -19,13 +19,14 @@
 #include <vector>
 
 #include "commands.h"
+#include "plot.h"
 #include "progress.h"
-#include "sim_setup.h"
 #include "whirl/common/file_io.h"
 #include "whirl/learner/evaluation.h"
 #include "whirl/learner/experiment_store.h"
 #include "whirl/learner/whirl.h"
-#include "whirl/twin/task.h"
+#include "whirl/sim/setup.h"
+#include "whirl/sim/task.h"
 
 namespace whirl::apps {
 namespace {
@@ -106,7 +107,7 @@ void RunStudy(const StudyOptions& options) {
 
   std::vector<fs::path> task_files;
   if (options.tasks.empty()) {
-    for (const twin::Task& t : twin::LoadTasks(options.tasks_dir)) task_files.push_back(t.file);
+    for (const sim::Task& t : sim::LoadTasks(options.tasks_dir)) task_files.push_back(t.file);
   } else {
     for (const std::string& n : options.tasks) task_files.push_back(fs::path(options.tasks_dir) / (n + ".yaml"));
   }
@@ -129,8 +130,8 @@ void RunStudy(const StudyOptions& options) {
   // Per seed: the setup's counts by method.
   struct SeedResult {
     std::uint64_t seed = 0;
-    std::map<std::string, TypeCounts> by_method;
-    std::map<std::string, RecordCounts> instances;
+    std::map<std::string, sim::TypeCounts> by_method;
+    std::map<std::string, sim::RecordCounts> instances;
     /// method -> type -> split -> the last iteration of each instance-run, in the setup's order.
     std::map<std::string, std::map<std::string, std::map<std::string, std::vector<learner::RunCount>>>> runs;
     Json prior;
@@ -148,11 +149,11 @@ void RunStudy(const StudyOptions& options) {
     SeedResult& r = results[i];
     r.seed = options.first_seed + i;
     const fs::path dir = out / ("seed_" + std::to_string(r.seed));
-    SimSetupOptions so;
+    sim::SimSetupOptions so;
     so.calibration_poses = options.quick ? 12 : 20;
     so.calibration_seed = r.seed;
     so.demo_seed = r.seed + 1;
-    const SimSetup setup(task_files, dir / "calibration", so, [&](const std::string& line) {
+    const sim::SimSetup setup(task_files, dir / "calibration", so, [&](const std::string& line) {
       print("  seed " + std::to_string(r.seed) + ": " + line);
     });
     r.prior = setup.PriorSummary();
@@ -160,7 +161,7 @@ void RunStudy(const StudyOptions& options) {
       std::lock_guard<std::mutex> lock(progress_mutex);
       std::call_once(total_once, [&] {
         // Replayed samples (WHIRL's iteration 0 in the methods that share it) count as done.
-        for (const Method& m : methods) total += SamplesPerRun(m.config, setup);
+        for (const Method& m : methods) total += sim::SamplesPerRun(m.config, setup);
         total *= options.seeds;
         progress = std::make_unique<Progress>("samples", total);
       });
@@ -170,13 +171,13 @@ void RunStudy(const StudyOptions& options) {
     // seed and the type, so that the types' draws are independent.
     std::vector<std::string> types;
     for (const auto& t : setup.tasks()) {
-      const std::string type = twin::ToString(t->type);
+      const std::string type = sim::ToString(t->type);
       if (std::find(types.begin(), types.end(), type) == types.end()) types.push_back(type);
     }
     for (std::size_t ti = 0; ti < types.size(); ++ti) {
       const std::string type = types[ti];
-      const TaskFilter of_type = [type](const twin::Task& t) {
-        return type == twin::ToString(t.type);
+      const sim::TaskFilter of_type = [type](const sim::Task& t) {
+        return type == sim::ToString(t.type);
       };
       std::vector<learner::SampleRecord> whirl_record;
       for (const Method& m : methods) {
@@ -193,7 +194,7 @@ void RunStudy(const StudyOptions& options) {
           }
         }
         int last = 0;
-        const std::vector<learner::SampleRecord> record = RunExperiment(
+        const std::vector<learner::SampleRecord> record = sim::RunExperiment(
             config, setup, experiment,
             [&](int d, int) {
               const int now = done.fetch_add(d - last) + (d - last);
@@ -203,22 +204,22 @@ void RunStudy(const StudyOptions& options) {
             },
             of_type);
         if (m.name == "WHIRL") whirl_record = record;
-        const RecordCounts counts = CountRecord(record, config.iterations);
-        TypeCounts mine;
-        AddByType(counts, setup, config.iterations, &mine);
+        const sim::RecordCounts counts = sim::CountRecord(record, config.iterations);
+        sim::TypeCounts mine;
+        sim::AddByType(counts, setup, config.iterations, &mine);
         r.by_method[m.name][type] = mine[type];
         for (const auto& [task, per] : counts) r.instances[m.name][task] = per;
         for (const auto& t : setup.tasks()) {
-          if (twin::ToString(t->type) != type) continue;
+          if (sim::ToString(t->type) != type) continue;
           const auto it = counts.find(t->name);
-          const Counts last = it == counts.end() || it->second.empty() ? Counts{} : it->second.back();
-          r.runs[m.name][type][twin::ToString(t->split)].push_back({last.success, last.executed});
+          const sim::Counts last = it == counts.end() || it->second.empty() ? sim::Counts{} : it->second.back();
+          r.runs[m.name][type][sim::ToString(t->split)].push_back({last.success, last.executed});
         }
         std::string line = "  seed " + std::to_string(r.seed) + ", " + type + ", " + m.name + ":";
         for (const auto& [split, per] : mine[type]) {
           line += "  " + split + " ";
           for (std::size_t it = 0; it < per.size(); ++it)
-            line += (it ? " / " : "") + Percent(Rate(per[it]));
+            line += (it ? " / " : "") + Percent(sim::Rate(per[it]));
         }
         print(line);
       }
@@ -248,29 +249,29 @@ void RunStudy(const StudyOptions& options) {
   std::string command = "whirl study --seeds " + std::to_string(options.seeds) + " --first-seed " +
                         std::to_string(options.first_seed) + (options.quick ? " --quick" : "");
   json["about"]["command"] = command;
-  json["about"]["note"] = std::string(kResultsNote) + ", pooled over seeds and instances";
+  json["about"]["note"] = std::string(sim::kResultsNote) + ", pooled over seeds and instances";
   for (const SeedResult& r : results) json["about"]["seeds"].push_back(r.seed);
   json["about"]["iterations"] = base.iterations;
   json["about"]["samples"] = base.samples;
   json["about"]["test_samples"] = base.test_samples;
   for (const Method& m : methods) {
-    TypeCounts pooled;
+    sim::TypeCounts pooled;
     for (const SeedResult& r : results) {
       for (const auto& [type, splits] : r.by_method.at(m.name)) {
         for (const auto& [split, per] : splits) {
-          std::vector<Counts>& sum = pooled[type][split];
+          std::vector<sim::Counts>& sum = pooled[type][split];
           sum.resize(per.size());
           for (std::size_t it = 0; it < per.size(); ++it) sum[it] += per[it];
         }
       }
     }
-    json[m.name] = RatesJson(pooled);
+    json[m.name] = sim::RatesJson(pooled);
     for (const SeedResult& r : results) {
       const std::string seed = std::to_string(r.seed);
-      json["about"]["per_seed"][seed][m.name] = RatesJson(r.by_method.at(m.name));
+      json["about"]["per_seed"][seed][m.name] = sim::RatesJson(r.by_method.at(m.name));
       for (const auto& [task, per] : r.instances.at(m.name)) {
         Json rates = Json::array();
-        for (const Counts& c : per) rates.push_back(Rate(c));
+        for (const sim::Counts& c : per) rates.push_back(sim::Rate(c));
         json["about"]["per_seed"][seed]["instances"][m.name][task] = rates;
       }
       json["about"]["per_seed"][seed]["prior"] = r.prior;

@@ -14,12 +14,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include "commands.h"
+#include "plot.h"
 #include "progress.h"
-#include "sim_setup.h"
 #include "whirl/common/file_io.h"
 #include "whirl/common/yaml_file.h"
 #include "whirl/learner/whirl.h"
-#include "whirl/twin/task.h"
+#include "whirl/sim/setup.h"
+#include "whirl/sim/task.h"
 
 namespace whirl::apps {
 namespace {
@@ -137,7 +138,7 @@ void RunTrain(const TrainOptions& o) {
   learner::WhirlConfig config =
       e.whirl_config.empty() ? learner::WhirlConfig{} : learner::LoadWhirlConfigYaml(e.whirl_config);
   config.seed = e.seed;
-  for (const fs::path& t : e.tasks) twin::LoadTaskYaml(t);
+  for (const fs::path& t : e.tasks) sim::LoadTaskYaml(t);
   if (o.resume.empty()) {
     fs::create_directories(dir);
     SaveExperimentYaml(e, dir / "exp.yaml");
@@ -147,20 +148,20 @@ void RunTrain(const TrainOptions& o) {
               o.resume.empty() ? "whirl train" : "whirl train --resume", dir.string().c_str(),
               e.tasks.size(), config.iterations, config.samples, config.test_samples);
   std::fflush(stdout);
-  SimSetupOptions so;
+  sim::SimSetupOptions so;
   so.calibration_poses = e.calibration_poses;
   so.calibration_seed = e.calibration_seed;
   so.demo_seed = e.demo_seed;
-  const SimSetup setup(e.tasks, dir / "calibration", so, [](const std::string& line) {
+  const sim::SimSetup setup(e.tasks, dir / "calibration", so, [](const std::string& line) {
     std::printf("  %s\n", line.c_str());
     std::fflush(stdout);
   });
-  Progress progress("samples", SamplesPerRun(config, setup));
+  Progress progress("samples", sim::SamplesPerRun(config, setup));
   const std::vector<learner::SampleRecord> records =
-      RunExperiment(config, setup, dir / "experiment", [&](int done, int) { progress.Update(done); });
+      sim::RunExperiment(config, setup, dir / "experiment", [&](int done, int) { progress.Update(done); });
 
-  const RecordCounts counts = CountRecord(records, config.iterations);
-  Json results = ExperimentResults(o.resume.empty() ? "whirl train --config " + o.config + " --out " + o.out
+  const sim::RecordCounts counts = sim::CountRecord(records, config.iterations);
+  Json results = sim::ExperimentResults(o.resume.empty() ? "whirl train --config " + o.config + " --out " + o.out
                                                     : "whirl train --resume " + o.resume,
                                    e.seed, setup, counts, config.iterations);
   WriteTextFileAtomically(dir / "results.json", results.dump(2) + "\n");
@@ -170,8 +171,8 @@ void RunTrain(const TrainOptions& o) {
   for (int it = 0; it < config.iterations; ++it) std::printf("  iteration %d", it);
   std::printf("\n");
   for (const auto& t : setup.tasks()) {
-    std::printf("%-16s", (t->name + (t->split == twin::TaskSplit::kTest ? " (test)" : "")).c_str());
-    for (const Counts& c : counts.at(t->name)) {
+    std::printf("%-16s", (t->name + (t->split == sim::TaskSplit::kTest ? " (test)" : "")).c_str());
+    for (const sim::Counts& c : counts.at(t->name)) {
       std::printf("  %5d/%-5d", c.success, c.executed);
     }
     std::printf("\n");

@@ -18,16 +18,16 @@ target_link_libraries(bench_screen PRIVATE whirl::twin whirl::calibration benchm
 target_compile_definitions(bench_screen PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_rgbd bench_rgbd.cc)
-target_link_libraries(bench_rgbd PRIVATE whirl::twin benchmark::benchmark opencv_core)
+target_link_libraries(bench_rgbd PRIVATE whirl::sim benchmark::benchmark opencv_core)
 target_compile_definitions(bench_rgbd PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(bench_lifting PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 add_executable(bench_physics bench_physics.cc)
-target_link_libraries(bench_physics PRIVATE whirl::twin benchmark::benchmark)
+target_link_libraries(bench_physics PRIVATE whirl::sim benchmark::benchmark)
 target_compile_definitions(bench_physics PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_whirl bench_whirl.cc)
-target_link_libraries(bench_whirl PRIVATE whirl::learner opencv_core)
+target_link_libraries(bench_whirl PRIVATE whirl::learner whirl::sim opencv_core)
 target_compile_definitions(bench_whirl PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The screen side by side with FCL (issue 16): FCL and octomap are for this benchmark only, never a

@@ -33,9 +33,9 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "whirl/calibration/camera_to_base.h"
-#include "whirl/common/pose.h"
 #include "whirl/calibration/synthetic_dataset.h"
 #include "whirl/calibration/tag_detector.h"
+#include "whirl/common/pose.h"
 
 namespace {
 

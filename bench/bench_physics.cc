@@ -9,7 +9,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "whirl/twin/physics.h"
+#include "whirl/sim/physics.h"
 #include "whirl/twin/stretch_ik.h"
 
 namespace {
@@ -20,13 +20,13 @@ struct Setup {
   twin::RobotModel robot =
       twin::RobotModel::LoadUrdf(std::filesystem::path(WHIRL_SOURCE_DIR) / "assets/stretch/stretch.urdf");
   twin::StretchIk ik{robot};
-  twin::Task task =
-      twin::LoadTaskYaml(std::filesystem::path(WHIRL_SOURCE_DIR) / "assets/tasks/drawer_a.yaml", robot);
+  sim::Task task =
+      sim::LoadTaskYaml(std::filesystem::path(WHIRL_SOURCE_DIR) / "assets/tasks/drawer_a.yaml", robot);
   twin::Psi psi;
 
   Setup() {
-    const Eigen::Vector3d h = twin::HandlePosition_B(task, 0.0);
-    const Eigen::Vector3d axis = (twin::HandlePosition_B(task, 0.1) - h).normalized();
+    const Eigen::Vector3d h = sim::HandlePosition_B(task, 0.0);
+    const Eigen::Vector3d axis = (sim::HandlePosition_B(task, 0.1) - h).normalized();
     const Eigen::Vector3d mid = h + 0.10 * axis, end = h + 0.22 * axis;
     psi.v = {h.x(), h.y(), h.z(), mid.x(), mid.y(), mid.z(), end.x(), end.y(), end.z(), 0.0, 0.0, M_PI / 2, 1.0};
   }
@@ -37,7 +37,7 @@ struct Setup {
     options.fallback_speed *= slow;
     options.base_speed_unstowed *= slow;
     options.gripper_s /= slow;
-    return twin::MakeTrajectory(robot, ik, twin::StartPositions(task, robot), psi, options);
+    return twin::MakeTrajectory(robot, ik, sim::StartPositions(task, robot), psi, options);
   }
 };
 
@@ -46,7 +46,7 @@ const Setup& TheSetup() {
   return setup;
 }
 
-void Report(benchmark::State& state, const twin::EpisodeOutcome& o) {
+void Report(benchmark::State& state, const sim::EpisodeOutcome& o) {
   state.counters["sim_s"] = o.duration_s;
   state.counters["sim_s_per_s"] =
       benchmark::Counter(o.duration_s, benchmark::Counter::kIsIterationInvariantRate);
@@ -57,9 +57,9 @@ void Report(benchmark::State& state, const twin::EpisodeOutcome& o) {
 void BM_DrawerEpisode(benchmark::State& state) {
   const Setup& s = TheSetup();
   const twin::Trajectory trajectory = s.Trajectory(1.0);
-  twin::EpisodeOutcome o;
+  sim::EpisodeOutcome o;
   for (auto _ : state) {
-    o = twin::RunEpisode(s.task, s.robot, trajectory);
+    o = sim::RunEpisode(s.task, s.robot, trajectory);
     benchmark::DoNotOptimize(o.object_displacement);
   }
   Report(state, o);
@@ -71,9 +71,9 @@ void BM_DrawerEpisode40sMoving(benchmark::State& state) {
   const Setup& s = TheSetup();
   const double slow = s.Trajectory(1.0).duration_s() / 39.5;
   const twin::Trajectory trajectory = s.Trajectory(slow);
-  twin::EpisodeOutcome o;
+  sim::EpisodeOutcome o;
   for (auto _ : state) {
-    o = twin::RunEpisode(s.task, s.robot, trajectory);
+    o = sim::RunEpisode(s.task, s.robot, trajectory);
     benchmark::DoNotOptimize(o.object_displacement);
   }
   Report(state, o);
@@ -85,10 +85,10 @@ void BM_DrawerEpisode40sSettled(benchmark::State& state) {
   const Setup& s = TheSetup();
   const twin::Trajectory trajectory = s.Trajectory(1.0);
   const double settle_s = 40.0 - trajectory.duration_s();
-  twin::EpisodeOutcome o;
+  sim::EpisodeOutcome o;
   int frames = 0;
   for (auto _ : state) {
-    o = twin::RunEpisode(s.task, s.robot, trajectory, {}, [&](const twin::EpisodeFrame&) { ++frames; }, 0.1,
+    o = sim::RunEpisode(s.task, s.robot, trajectory, {}, [&](const sim::EpisodeFrame&) { ++frames; }, 0.1,
                          settle_s);
     benchmark::DoNotOptimize(o.object_displacement);
   }
@@ -100,7 +100,7 @@ BENCHMARK(BM_DrawerEpisode40sSettled)->Unit(benchmark::kMillisecond);
 void BM_BuildWorld(benchmark::State& state) {
   const Setup& s = TheSetup();
   for (auto _ : state) {
-    twin::KitchenPhysics physics(s.task, s.robot);
+    sim::KitchenPhysics physics(s.task, s.robot);
     benchmark::DoNotOptimize(physics.time_s());
   }
 }
@@ -109,8 +109,8 @@ BENCHMARK(BM_BuildWorld)->Unit(benchmark::kMicrosecond);
 // One second (240 steps) of the kitchen at rest with the robot still at its start posture.
 void BM_StepIdleOneSecond(benchmark::State& state) {
   const Setup& s = TheSetup();
-  twin::KitchenPhysics physics(s.task, s.robot);
-  const Eigen::VectorXd q = twin::StartPositions(s.task, s.robot);
+  sim::KitchenPhysics physics(s.task, s.robot);
+  const Eigen::VectorXd q = sim::StartPositions(s.task, s.robot);
   for (auto _ : state) {
     physics.Step(q, false, 1.0);
     benchmark::DoNotOptimize(physics.time_s());

@@ -8,7 +8,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "whirl/twin/rgbd_camera.h"
+#include "whirl/sim/rgbd_camera.h"
 
 namespace {
 
@@ -16,7 +16,7 @@ using namespace whirl;
 
 struct Scene {
   std::vector<twin::RenderShape> shapes;
-  std::vector<twin::RenderTag> tags;
+  std::vector<sim::RenderTag> tags;
   Scene() {
     const auto robot =
         twin::RobotModel::LoadUrdf(std::filesystem::path(WHIRL_SOURCE_DIR) / "assets/stretch/stretch.urdf");
@@ -44,7 +44,7 @@ struct Scene {
       box({0.02, 0.03, 0.12}, {x + 0.15, -0.95, 0.45}, static_cast<std::uint16_t>(28 + i));   // knob
     }
     box({2.8, 0.6, 0.04}, {0.1, -1.25, 0.87}, 34);  // counter top
-    twin::RenderTag tag;
+    sim::RenderTag tag;
     tag.size_m = 0.05;
     tag.X_WT.translation() = Eigen::Vector3d(0.0, -0.7, 0.8);
     tag.X_WT.linear() << 1, 0, 0, 0, 0, -1, 0, 1, 0;  // facing +y
@@ -74,8 +74,8 @@ void BM_Render(benchmark::State& state) {
   const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
   X_WC.linear() << x, z.cross(x), z;
   X_WC.translation() = eye;
-  const twin::SimulatedRgbdCamera cam(Camera(static_cast<int>(state.range(0))), X_WC);
-  twin::RgbdOptions o;
+  const sim::SimulatedRgbdCamera cam(Camera(static_cast<int>(state.range(0))), X_WC);
+  sim::RgbdOptions o;
   for (auto _ : state) {
     benchmark::DoNotOptimize(cam.Render(scene.shapes, scene.tags, o));
     ++o.seed;

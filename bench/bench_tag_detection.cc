@@ -23,9 +23,9 @@ extern "C" {
 }
 
 #include "whirl/calibration/camera_model.h"
-#include "whirl/common/pose.h"
 #include "whirl/calibration/synthetic_dataset.h"
 #include "whirl/calibration/tag_detector.h"
+#include "whirl/common/pose.h"
 
 namespace {
 

@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "whirl/learner/whirl.h"
+#include "whirl/sim/kitchen_view.h"
 #include "whirl/twin/config.h"
-#include "whirl/twin/sim_view.h"
 
 namespace {
 
@@ -25,14 +25,14 @@ using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // Returns the same realistic frames for every episode: no robot time.
-class FilmedRobot : public learner::Robot {
+class FilmedRobot : public twin::Robot {
  public:
-  explicit FilmedRobot(learner::RobotVideo video) : video_(std::move(video)) {}
+  explicit FilmedRobot(twin::RobotVideo video) : video_(std::move(video)) {}
   std::string name() const override { return "filmed"; }
-  learner::RobotVideo Execute(const learner::ScreenedTrajectory&, std::uint64_t) override { return video_; }
+  twin::RobotVideo Execute(const twin::ScreenedTrajectory&, std::uint64_t) override { return video_; }
 
  private:
-  learner::RobotVideo video_;
+  twin::RobotVideo video_;
 };
 
 double Median(std::vector<double> v) {
@@ -44,20 +44,20 @@ double Median(std::vector<double> v) {
 
 int main() {
   const fs::path source = WHIRL_SOURCE_DIR;
-  const twin::Task task = twin::LoadTaskYaml(source / "assets/tasks/drawer_a.yaml");
+  const sim::Task task = sim::LoadTaskYaml(source / "assets/tasks/drawer_a.yaml");
   const twin::RobotModel robot = twin::RobotModel::LoadUrdf(task.robot_urdf);
   const twin::StretchIk ik(robot);
   const twin::DryRunConfig dry_run;
-  const twin::Scene scene = twin::SimScene(task, robot, task.X_BC, dry_run.scene, 1);
+  const twin::Scene scene = sim::SimScene(task, robot, task.X_BC, dry_run.scene, 1);
   const twin::Screen screen(robot, scene, dry_run.screen);
-  const learner::SafetyFilter filter(screen);
+  const twin::SafetyFilter filter(screen);
 
   // 41 frames of the kitchen with the robot at its start posture and the drawer opening.
-  const twin::SimKitchenView view(task, robot, 0.25);
-  learner::RobotVideo video;
-  const Eigen::VectorXd q_start = twin::StartPositions(task, robot);
+  const sim::SimKitchenView view(task, robot, 0.25);
+  twin::RobotVideo video;
+  const Eigen::VectorXd q_start = sim::StartPositions(task, robot);
   for (int i = 0; i <= 40; ++i) {
-    const twin::RgbdFrame f = view.Render(twin::KitchenPositions(task, 0.2 * i / 40.0), &q_start, {});
+    const sim::RgbdFrame f = view.Render(sim::KitchenPositions(task, 0.2 * i / 40.0), &q_start, {});
     video.colour.push_back(f.colour_bgr);
     video.depth.push_back(f.depth_mm);
     video.q_robot.push_back(q_start);
@@ -67,7 +67,7 @@ int main() {
 
   learner::WhirlTask t;
   t.name = task.name;
-  const Eigen::Vector3d h = twin::HandlePosition_B(task, task.object_start);
+  const Eigen::Vector3d h = sim::HandlePosition_B(task, task.object_start);
   t.prior.v = {h.x(), h.y(), h.z(), h.x(), h.y() + 0.1, h.z(), h.x(), h.y() + 0.2, h.z(), 0.0, 0.0, M_PI / 2, 1.0};
   t.human_video = std::vector<cv::Mat>(video.colour.begin(), video.colour.end());
   t.robot = &robot;
@@ -94,7 +94,7 @@ int main() {
     }
     const double screen_s = Since(t0);
     t0 = Clock::now();
-    learner::RobotVideo cut;
+    twin::RobotVideo cut;
     cut.colour = learner::EvenlySpacedFrames(video.colour, config.video_frames);
     cut.q_robot.assign(cut.colour.size(), q_start);
     const std::vector<cv::Mat> frames = learner::AgentAgnosticRobotVideo(cut, t, config.robot_mask_dilate_px, true);

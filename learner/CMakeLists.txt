@@ -5,10 +5,7 @@ add_library(whirl_learner
   src/experiment_store.cc
   src/policy.cc
   src/prior.cc
-  src/prior_trial.cc
-  src/robot.cc
   src/savitzky_golay.cc
-  src/sim_experiment.cc
   src/torchscript_encoder.cc
   src/video_encoder.cc
   src/whirl.cc

@@ -34,21 +34,14 @@ set_tests_properties(cli.calibrate PROPERTIES TIMEOUT 600)
 add_executable(twin_tests
   twin/collision_geometry_test.cc
   twin/config_test.cc
-  twin/execution_error_test.cc
-  twin/rgbd_camera_test.cc
-  twin/physics_test.cc
   twin/robot_model_test.cc
   twin/scene_test.cc
   twin/screen_test.cc
   twin/screen_brute_force_test.cc
-  twin/sim_calibration_test.cc
-  twin/sim_human_test.cc
-  twin/sim_view_test.cc
   twin/stretch_ik_test.cc
-  twin/task_test.cc
   twin/trajectory_test.cc
 )
-target_link_libraries(twin_tests PRIVATE whirl::twin whirl::bullet GTest::gtest_main opencv_core)
+target_link_libraries(twin_tests PRIVATE whirl::twin whirl::bullet_collision GTest::gtest_main opencv_core)
 target_compile_definitions(twin_tests PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(twin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 add_test(NAME cli.twin
@@ -62,19 +55,31 @@ add_executable(learner_tests
   learner/experiment_store_test.cc
   learner/policy_test.cc
   learner/prior_test.cc
-  learner/prior_trial_test.cc
   learner/reach_test.cc
-  learner/robot_test.cc
   learner/savitzky_golay_test.cc
-  learner/sim_human_prior_test.cc
   learner/torchscript_encoder_test.cc
   learner/video_encoder_test.cc
   learner/whirl_config_test.cc
   learner/whirl_test.cc
 )
-target_link_libraries(learner_tests PRIVATE whirl::learner GTest::gtest_main opencv_core opencv_imgcodecs)
+target_link_libraries(learner_tests PRIVATE whirl::learner whirl::sim GTest::gtest_main opencv_core opencv_imgcodecs)
 target_compile_definitions(learner_tests PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(learner_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+add_executable(sim_tests
+  sim/calibration_views_test.cc
+  sim/execution_error_test.cc
+  sim/human_demo_prior_test.cc
+  sim/human_demo_test.cc
+  sim/kitchen_view_test.cc
+  sim/physics_test.cc
+  sim/prior_trial_test.cc
+  sim/rgbd_camera_test.cc
+  sim/simulated_robot_test.cc
+  sim/task_test.cc
+)
+target_link_libraries(sim_tests PRIVATE whirl::sim whirl::bullet GTest::gtest_main opencv_core opencv_imgcodecs)
+target_compile_definitions(sim_tests PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 add_test(NAME cli.sim
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sim_cli_test.sh $<TARGET_FILE:whirl>)
 set_tests_properties(cli.sim PROPERTIES TIMEOUT 900)

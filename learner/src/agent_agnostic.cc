@@ -9,8 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
 
-#include "whirl/twin/rgbd_camera.h"
-#include "whirl/twin/sim_view.h"
+#include "whirl/twin/shape_renderer.h"
 
 namespace whirl::learner {
 namespace {
@@ -106,10 +105,9 @@ cv::Mat RobotMask(const twin::RobotModel& robot, const Eigen::VectorXd& q,
     throw std::invalid_argument("RobotMask: q has " + std::to_string(q.size()) + " positions, " +
                                 robot.name() + " has " + std::to_string(robot.num_positions()));
   }
-  // The twin's renderer with the world frame at B: the robot's shapes alone, labelled 1, through
-  // the camera at X_BC (lens distortion included, so the mask lies where the distorted image
-  // shows the robot). Only the label image is used; colour and depth noise and the colour blur
-  // are off. The renderer's cost (its lens table and the rasterising) grows with the pixels: a
+  // The twin's shape renderer with the world frame at B: the robot's shapes alone, labelled 1,
+  // through the camera at X_BC (lens distortion included, so the mask lies where the distorted
+  // image shows the robot). Only the label image is used. The renderer's cost (its lens table and the rasterising) grows with the pixels: a
   // camera wider than kMaxRenderWidthPx is rendered at that width (twin::ScaledCamera, the same
   // lens) and the labels scaled up to the camera's size (nearest). The renderer samples its ideal
   // pinhole image at the nearest pixel and the scaling up takes the nearest label again: a
@@ -122,14 +120,10 @@ cv::Mat RobotMask(const twin::RobotModel& robot, const Eigen::VectorXd& q,
   constexpr std::uint16_t kRobot = 1;
   const double scale = std::min(1.0, static_cast<double>(kMaxRenderWidthPx) / camera.width_px);
   const calibration::CameraModel render_camera = scale < 1.0 ? twin::ScaledCamera(camera, scale) : camera;
-  const twin::SimulatedRgbdCamera renderer(render_camera, X_BC);
-  twin::RgbdOptions options;
-  options.depth_noise = false;
-  options.colour_noise_dn = 0.0;
-  options.colour_blur_px = 0.0;
-  const twin::RgbdFrame frame = renderer.Render(
-      twin::ShapesOf(robot, q, Pose::Identity(), kRobot, {60, 60, 60}), {}, options);
-  cv::Mat mask = frame.label == kRobot;
+  const twin::ShapeRenderer renderer(render_camera, X_BC);
+  const twin::IdealImage ideal = renderer.Rasterise(
+      twin::ShapesOf(robot, q, Pose::Identity(), kRobot, {60, 60, 60}), {}, Eigen::Vector3d::UnitZ());
+  cv::Mat mask = renderer.Labels(ideal) == kRobot;
   int extra_px = 0;
   if (mask.cols != camera.width_px || mask.rows != camera.height_px) {
     const double s = std::min(static_cast<double>(mask.cols) / camera.width_px,

@@ -16,8 +16,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "whirl/common/file_io.h"
 #include "whirl/calibration/camera_to_base.h"
+#include "whirl/common/file_io.h"
 
 namespace whirl::learner {
 namespace {

@@ -109,7 +109,7 @@ std::vector<cv::Mat> MakeHumanVideo(const std::vector<cv::Mat>& frames,
   return out;
 }
 
-std::vector<cv::Mat> AgentAgnosticRobotVideo(const RobotVideo& video, const WhirlTask& task,
+std::vector<cv::Mat> AgentAgnosticRobotVideo(const twin::RobotVideo& video, const WhirlTask& task,
                                              int dilate_px, bool agent_agnostic) {
   if (!agent_agnostic) return video.colour;
   std::vector<cv::Mat> out;
@@ -225,7 +225,7 @@ void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& prog
             const twin::Trajectory trajectory =
                 twin::MakeTrajectory(*task.robot, *task.ik, task.q_start, psi, task.trajectory);
             twin::Verdict verdict;
-            const std::optional<ScreenedTrajectory> screened = task.filter->Check(trajectory, &verdict);
+            const std::optional<twin::ScreenedTrajectory> screened = task.filter->Check(trajectory, &verdict);
             r.verdict = verdict.ok ? "ok" : verdict.reason;
             r.verdict_step = verdict.step;
             r.verdict_link = verdict.link;
@@ -233,10 +233,10 @@ void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& prog
             r.cost = kNaN;
             r.change = kNaN;
             if (screened) {
-              RobotVideo video = task.robot_io->Execute(*screened, DeriveSeed(seed, {2}));
+              twin::RobotVideo video = task.robot_io->Execute(*screened, DeriveSeed(seed, {2}));
               {
                 // Cut to video_frames (and the joint readings with them) before masking.
-                RobotVideo cut;
+                twin::RobotVideo cut;
                 for (int i : EvenlySpacedIndices(static_cast<int>(video.colour.size()), config_.video_frames)) {
                   cut.colour.push_back(video.colour[i]);
                   cut.q_robot.push_back(video.q_robot.at(i));

@@ -10,9 +10,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "whirl/twin/sim_view.h"
+#include "whirl/sim/kitchen_view.h"
+#include "whirl/sim/task.h"
 #include "whirl/twin/stretch_ik.h"
-#include "whirl/twin/task.h"
 
 namespace whirl::learner {
 namespace {
@@ -136,14 +136,14 @@ Pose LookAlong(const Eigen::Vector3d& p_BC, const Eigen::Vector3d& forward_B) {
 }
 
 TEST(RobotMaskTest, CoversTheRobotWhereTheKitchenRenderShowsIt) {
-  const twin::Task task = twin::LoadTaskYaml(kSource / "assets/tasks/drawer_a.yaml");
+  const sim::Task task = sim::LoadTaskYaml(kSource / "assets/tasks/drawer_a.yaml");
   const twin::RobotModel robot = twin::RobotModel::LoadUrdf(task.robot_urdf);
-  const twin::SimKitchenView view(task, robot, 0.25);
-  const Eigen::VectorXd q = twin::StartPositions(task, robot);
-  twin::RgbdOptions o;
+  const sim::SimKitchenView view(task, robot, 0.25);
+  const Eigen::VectorXd q = sim::StartPositions(task, robot);
+  sim::RgbdOptions o;
   o.depth_noise = false;
-  const twin::RgbdFrame frame = view.Render(twin::KitchenPositions(task, task.object_start), &q, o);
-  const cv::Mat visible = frame.label == twin::kLabelRobot;
+  const sim::RgbdFrame frame = view.Render(sim::KitchenPositions(task, task.object_start), &q, o);
+  const cv::Mat visible = frame.label == sim::kLabelRobot;
   ASSERT_GT(cv::countNonZero(visible), 100);
   const cv::Mat mask0 = RobotMask(robot, q, view.camera(), task.X_BC, 0);
   ASSERT_EQ(mask0.type(), CV_8UC1);
@@ -166,12 +166,12 @@ TEST(RobotMaskTest, AtFullSizeCoversTheRobotWithinPixelsOfItsOutline) {
   // still covers every pixel of the robot rendered at full size, and exceeds it by at most the
   // sampling error (half a 320-px pixel in the renderer's ideal image, 1 px, and half a pixel
   // scaling up) plus the 2 px of extra dilation around its outline: 3.5 px.
-  const twin::Task task = twin::LoadTaskYaml(kSource / "assets/tasks/drawer_a.yaml");
+  const sim::Task task = sim::LoadTaskYaml(kSource / "assets/tasks/drawer_a.yaml");
   const twin::RobotModel robot = twin::RobotModel::LoadUrdf(task.robot_urdf);
-  const Eigen::VectorXd q = twin::StartPositions(task, robot);
+  const Eigen::VectorXd q = sim::StartPositions(task, robot);
   ASSERT_EQ(task.camera.width_px, 640);
-  const twin::SimulatedRgbdCamera full(task.camera, task.X_BC);
-  twin::RgbdOptions o;
+  const sim::SimulatedRgbdCamera full(task.camera, task.X_BC);
+  sim::RgbdOptions o;
   o.depth_noise = false;
   const cv::Mat robot_px = full.Render(twin::ShapesOf(robot, q, Pose::Identity(), 1, {60, 60, 60}), {}, o).label == 1;
   const cv::Mat mask = RobotMask(robot, q, task.camera, task.X_BC, 0);
@@ -187,10 +187,10 @@ TEST(RobotMaskTest, AtFullSizeCoversTheRobotWithinPixelsOfItsOutline) {
 }
 
 TEST(RobotMaskTest, EmptyWhenTheRobotIsBehindTheCamera) {
-  const twin::Task task = twin::LoadTaskYaml(kSource / "assets/tasks/drawer_a.yaml");
+  const sim::Task task = sim::LoadTaskYaml(kSource / "assets/tasks/drawer_a.yaml");
   const twin::RobotModel robot = twin::RobotModel::LoadUrdf(task.robot_urdf);
   const calibration::CameraModel camera = twin::ScaledCamera(task.camera, 0.25);
-  const Eigen::VectorXd q = twin::StartPositions(task, robot);
+  const Eigen::VectorXd q = sim::StartPositions(task, robot);
   // 1 m in front of the robot (+y of B, away from the arm) at 1 m high: looking away along +y
   // sees nothing of the robot, looking back along -y sees it.
   const Eigen::Vector3d p_BC(0.0, 1.0, 1.0);
@@ -410,29 +410,29 @@ TEST(ChangeScoreTest, IsTheLargestFramePairDistance) {
 // ---------------------------------------------------------------------------------------------
 
 constexpr int kVideoFrames = 6;
-constexpr std::uint16_t kLabelForearm = 8;  // this test's own label, beside sim_view.h's
+constexpr std::uint16_t kLabelForearm = 8;  // this test's own label, beside kitchen_view.h's
 
 class KitchenVideos {
  public:
   explicit KitchenVideos(const std::string& task_file)
-      : task_(twin::LoadTaskYaml(kSource / "assets/tasks" / task_file)),
+      : task_(sim::LoadTaskYaml(kSource / "assets/tasks" / task_file)),
         robot_(twin::RobotModel::LoadUrdf(task_.robot_urdf)),
         view_(task_, robot_, 0.25),
         ik_(robot_) {}
 
-  const twin::Task& task() const { return task_; }
+  const sim::Task& task() const { return task_; }
 
   // The object from its start to `end` (evenly); the human's fist holds the handle.
   std::vector<cv::Mat> Human(double end, bool agent_agnostic, std::uint64_t seed) const {
     std::vector<cv::Mat> video;
     for (int i = 0; i < kVideoFrames; ++i) {
       const double q_object = Object(end, i);
-      const Eigen::Vector3d p_WH = twin::HandlePose_W(task_, q_object).translation();
+      const Eigen::Vector3d p_WH = sim::HandlePose_W(task_, q_object).translation();
       std::vector<twin::RenderShape> hand(2);
       hand[0].shape.kind = twin::CollisionShape::Kind::kBox;
       hand[0].shape.size = Eigen::Vector3d(0.09, 0.09, 0.1);
       hand[0].X_WL.translation() = p_WH;
-      hand[0].label = twin::kLabelHand;
+      hand[0].label = sim::kLabelHand;
       hand[0].colour_bgr = {120, 150, 200};  // skin
       // The forearm leaves the fist towards the person (+y of W, out of the kitchen) and down.
       hand[1].shape.kind = twin::CollisionShape::Kind::kBox;
@@ -441,7 +441,7 @@ class KitchenVideos {
                      Eigen::AngleAxisd(-0.35, Eigen::Vector3d::UnitX());
       hand[1].label = kLabelForearm;
       hand[1].colour_bgr = {110, 140, 190};
-      const twin::RgbdFrame f = view_.Render(twin::KitchenPositions(task_, q_object), nullptr,
+      const sim::RgbdFrame f = view_.Render(sim::KitchenPositions(task_, q_object), nullptr,
                                              Options(seed * 100 + i), hand);
       if (!agent_agnostic) {
         video.push_back(f.colour_bgr);
@@ -449,7 +449,7 @@ class KitchenVideos {
       }
       // The detector boxes the fist (its visible pixels); HumanMask grows the box for the arm.
       DetectionFrame detections;
-      const cv::Rect box = cv::boundingRect(f.label == twin::kLabelHand);
+      const cv::Rect box = cv::boundingRect(f.label == sim::kLabelHand);
       if (box.area() > 0) {
         HandDetection d;
         d.bbox_px = {static_cast<double>(box.x), static_cast<double>(box.y),
@@ -468,7 +468,7 @@ class KitchenVideos {
     for (int i = 0; i < kVideoFrames; ++i) {
       const double q_object = Object(end, i);
       const Eigen::VectorXd q = RobotAt(q_object);
-      const twin::RgbdFrame f = view_.Render(twin::KitchenPositions(task_, q_object), &q, Options(seed * 100 + i));
+      const sim::RgbdFrame f = view_.Render(sim::KitchenPositions(task_, q_object), &q, Options(seed * 100 + i));
       video.push_back(agent_agnostic
                           ? Inpaint(f.colour_bgr, RobotMask(robot_, q, view_.camera(), task_.X_BC))
                           : f.colour_bgr);
@@ -478,29 +478,29 @@ class KitchenVideos {
 
   Eigen::VectorXd RobotAt(double q_object) const {
     twin::GraspTarget target;
-    target.p_BG = twin::HandlePosition_B(task_, q_object);
-    const twin::IkSolution ik = ik_.Solve(target, twin::StartPositions(task_, robot_));
+    target.p_BG = sim::HandlePosition_B(task_, q_object);
+    const twin::IkSolution ik = ik_.Solve(target, sim::StartPositions(task_, robot_));
     EXPECT_TRUE(ik.solved) << ik.reason;
     return ik.q;
   }
 
   const twin::RobotModel& robot() const { return robot_; }
-  const twin::SimKitchenView& view() const { return view_; }
+  const sim::SimKitchenView& view() const { return view_; }
 
  private:
   double Object(double end, int i) const {
     return task_.object_start + (end - task_.object_start) * i / (kVideoFrames - 1);
   }
-  static twin::RgbdOptions Options(std::uint64_t seed) {
-    twin::RgbdOptions o;
+  static sim::RgbdOptions Options(std::uint64_t seed) {
+    sim::RgbdOptions o;
     o.depth_noise = false;  // depth is not used
     o.seed = seed;
     return o;
   }
 
-  twin::Task task_;
+  sim::Task task_;
   twin::RobotModel robot_;
-  twin::SimKitchenView view_;
+  sim::SimKitchenView view_;
   twin::StretchIk ik_;
 };
 
@@ -545,7 +545,7 @@ TEST(ChangeScoreTest, OpeningTheDrawerScoresMoreThanLeavingItClosed) {
   for (const char* file : {"drawer_a.yaml", "door_a.yaml"}) {
     const KitchenVideos kitchen(file);
     const auto encoder = MakeBuiltinEncoder();
-    const double open = kitchen.task().type == twin::TaskType::kDrawer ? 0.2 : 0.8;
+    const double open = kitchen.task().type == sim::TaskType::kDrawer ? 0.2 : 0.8;
     const double moved = ChangeScore(*encoder, kitchen.Robot(open, true, 6));
     const double still = ChangeScore(*encoder, kitchen.Robot(kitchen.task().object_start, true, 7));
     std::printf("[change] %s: opened %.3f, left closed %.3f\n", file, moved, still);
@@ -555,14 +555,14 @@ TEST(ChangeScoreTest, OpeningTheDrawerScoresMoreThanLeavingItClosed) {
 
 // Reports (does not assert) the time of RobotMask + Inpaint per frame.
 TEST(RobotMaskTest, TimingOfMaskAndInpaint) {
-  const twin::Task task = twin::LoadTaskYaml(kSource / "assets/tasks/drawer_a.yaml");
+  const sim::Task task = sim::LoadTaskYaml(kSource / "assets/tasks/drawer_a.yaml");
   const twin::RobotModel robot = twin::RobotModel::LoadUrdf(task.robot_urdf);
-  const Eigen::VectorXd q = twin::StartPositions(task, robot);
+  const Eigen::VectorXd q = sim::StartPositions(task, robot);
   for (double scale : {0.25, 1.0}) {
-    const twin::SimKitchenView view(task, robot, scale);
-    twin::RgbdOptions o;
+    const sim::SimKitchenView view(task, robot, scale);
+    sim::RgbdOptions o;
     o.depth_noise = false;
-    const cv::Mat frame = view.Render(twin::KitchenPositions(task, task.object_start), &q, o).colour_bgr;
+    const cv::Mat frame = view.Render(sim::KitchenPositions(task, task.object_start), &q, o).colour_bgr;
     constexpr int kRepeats = 5;
     double mask_ms = 0, inpaint_ms = 0;
     int pixels = 0;
@@ -579,8 +579,8 @@ TEST(RobotMaskTest, TimingOfMaskAndInpaint) {
     }
     // The full-size render RobotMask avoids for cameras wider than 320 px, for comparison.
     const auto t3 = std::chrono::steady_clock::now();
-    const twin::SimulatedRgbdCamera renderer(view.camera(), task.X_BC);
-    twin::RgbdOptions labels_only = o;
+    const sim::SimulatedRgbdCamera renderer(view.camera(), task.X_BC);
+    sim::RgbdOptions labels_only = o;
     labels_only.colour_noise_dn = 0.0;
     labels_only.colour_blur_px = 0.0;
     renderer.Render(twin::ShapesOf(robot, q, Pose::Identity(), 1, {60, 60, 60}), {}, labels_only);

@@ -29,7 +29,7 @@ using Eigen::Vector3d;
 // a cabinet front (the plane y = -0.9 of B) and the floor. The hand is an 8 cm square plate facing
 // the camera, PriorOptions' default hand_depth_offset_m in front of the grasp centre along the
 // camera ray (what that offset models, so that these tests check the pipeline, not the offset's
-// value: the simulated demonstrations of tests/learner/sim_human_prior_test.cc check that), and the grasp centre follows a known path: a reach
+// value: the simulated demonstrations of tests/sim/human_demo_prior_test.cc check that), and the grasp centre follows a known path: a reach
 // along -y (slightly downwards) to a drawer handle, 30 frames of contact while pulling the drawer
 // 20 cm out along +y, and a release. Each segment is a minimum-jerk profile, as human reaches are.
 // ---------------------------------------------------------------------------------------------

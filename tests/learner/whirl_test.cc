@@ -17,9 +17,10 @@
 
 #include <gtest/gtest.h>
 
+#include "recording_robot.h"
 #include "test_tmp.h"
+#include "whirl/sim/kitchen_view.h"
 #include "whirl/twin/config.h"
-#include "whirl/twin/sim_view.h"
 
 namespace whirl::learner {
 namespace {
@@ -31,10 +32,10 @@ const fs::path kSource = WHIRL_SOURCE_DIR;
 // kitchen's, lifted through the exact calibration, or empty) and a RecordingRobot.
 struct Bench {
   explicit Bench(const std::string& name, bool kitchen_scene)
-      : task(twin::LoadTaskYaml(kSource / "assets/tasks" / (name + ".yaml"))),
+      : task(sim::LoadTaskYaml(kSource / "assets/tasks" / (name + ".yaml"))),
         robot(twin::RobotModel::LoadUrdf(task.robot_urdf)),
         ik(robot),
-        scene(kitchen_scene ? twin::SimScene(task, robot, task.X_BC, config.scene, 1)
+        scene(kitchen_scene ? sim::SimScene(task, robot, task.X_BC, config.scene, 1)
                             : twin::Scene::FromPoints({}, {})),
         screen(robot, scene, config.screen),
         filter(screen) {}
@@ -42,13 +43,13 @@ struct Bench {
     WhirlTask t;
     t.name = task.name;
     // The prior: the handle's grasp point, pulled 0.1 and 0.2 m towards the robot.
-    const Eigen::Vector3d h = twin::HandlePosition_B(task, task.object_start);
+    const Eigen::Vector3d h = sim::HandlePosition_B(task, task.object_start);
     t.prior.v = {h.x(), h.y(), h.z(), h.x(), h.y() + 0.1, h.z(), h.x(), h.y() + 0.2, h.z(),
                  0.0, 0.0, M_PI / 2, 1.0};
     t.human_video = human;
     t.robot = &robot;
     t.ik = &ik;
-    t.q_start = twin::StartPositions(task, robot);
+    t.q_start = sim::StartPositions(task, robot);
     t.trajectory = config.trajectory;
     t.filter = &filter;
     t.robot_io = &recorder;
@@ -57,13 +58,13 @@ struct Bench {
     return t;
   }
   twin::DryRunConfig config;
-  twin::Task task;
+  sim::Task task;
   twin::RobotModel robot;
   twin::StretchIk ik;
   twin::Scene scene;
   twin::Screen screen;
-  SafetyFilter filter;
-  RecordingRobot recorder;
+  twin::SafetyFilter filter;
+  testing::RecordingRobot recorder;
 };
 
 std::vector<cv::Mat> GreyVideo(int level) {

@@ -12,7 +12,7 @@
 #include <console_bridge/console.h>
 #include <tinyxml.h>
 
-#include "urdf_xml.h"
+#include "whirl/twin/urdf_xml.h"
 #include <urdf_parser/urdf_parser.h>
 #include <yaml-cpp/yaml.h>
 
@@ -59,7 +59,7 @@ std::string Attribute(const TiXmlElement& e, const char* name) {
 
 XmlTree CheckUrdfXml(const std::string& xml, const std::string& file) {
   TiXmlDocument doc;
-  const TiXmlElement* robot = &internal::ParseUrdfRoot(xml, file, doc);
+  const TiXmlElement* robot = &ParseUrdfRoot(xml, file, doc);
   XmlTree tree;
   std::map<std::string, int> link_line;
   std::set<std::string> joint_names;

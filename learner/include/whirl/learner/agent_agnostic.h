@@ -25,7 +25,7 @@ cv::Mat HumanMask(const DetectionFrame& frame, cv::Size size, double min_score =
                   double grow = 0.5, int dilate_px = 3);
 
 /// The human's mask from a person segmentation (CV_8UC1, non-zero on the person, any size; the
-/// paper's Detectron2 instance masks, or the simulated one of twin/sim_human.h) at `size`: a
+/// paper's Detectron2 instance masks, or the simulated one of sim/human_demo.h) at `size`: a
 /// pixel is on when any part of it was (area scaling), then dilated by `dilate_px`. Throws
 /// std::invalid_argument for an empty size, a mask that is not CV_8UC1 or dilate_px < 0.
 cv::Mat PersonMask(const cv::Mat& segmentation, cv::Size size, int dilate_px = 1);

@@ -33,9 +33,9 @@
 #include "whirl/learner/agent_agnostic.h"
 #include "whirl/learner/experiment_store.h"
 #include "whirl/learner/policy.h"
-#include "whirl/learner/robot.h"
 #include "whirl/learner/video_encoder.h"
 #include "whirl/twin/action.h"
+#include "whirl/twin/robot.h"
 #include "whirl/twin/robot_model.h"
 #include "whirl/twin/stretch_ik.h"
 #include "whirl/twin/trajectory.h"
@@ -110,10 +110,10 @@ struct WhirlTask {
   const twin::StretchIk* ik = nullptr;
   Eigen::VectorXd q_start;
   twin::TrajectoryOptions trajectory;
-  const SafetyFilter* filter = nullptr;
-  Robot* robot_io = nullptr;
+  const twin::SafetyFilter* filter = nullptr;
+  twin::Robot* robot_io = nullptr;
   /// Evaluation only (may be null): read after each episode into the record, never used.
-  const SuccessJudge* judge = nullptr;
+  const twin::SuccessJudge* judge = nullptr;
   /// The robot's frames' camera model and the calibration X_BC (estimated on a real robot),
   /// for masking the robot.
   calibration::CameraModel camera;
@@ -131,7 +131,7 @@ std::vector<cv::Mat> MakeHumanVideo(const std::vector<cv::Mat>& frames,
 
 /// The robot's video for Φ: its frames, with the robot masked (RobotMask at each frame's joint
 /// readings through the task's camera and X_BC) and inpainted when `agent_agnostic`.
-std::vector<cv::Mat> AgentAgnosticRobotVideo(const RobotVideo& video, const WhirlTask& task,
+std::vector<cv::Mat> AgentAgnosticRobotVideo(const twin::RobotVideo& video, const WhirlTask& task,
                                              int dilate_px, bool agent_agnostic);
 
 /// Progress: (iteration, task, sample, of samples).

@@ -35,7 +35,7 @@ struct CollisionShape {
   Pose X_LS = Pose::Identity();
   /// The colour (RGB, each 0–1) that the URDF gives this shape: the <material> of the link's
   /// <visual> with the same geometry and <origin>, when there is one with a colour. What the
-  /// simulated cameras draw (twin/sim_view.h); no effect on collisions.
+  /// simulated cameras draw (sim/kitchen_view.h); no effect on collisions.
   std::optional<Eigen::Vector3d> colour_rgb;
 };
 

@@ -1,0 +1,64 @@
+#pragma once
+/// @file WHIRL in the simulated kitchen (docs/learner.md, "Simulated experiments"): one task's
+/// whole setup — a simulated human demonstration, its prior extracted by the real code (the
+/// prior trial, sim/prior_trial.h, which also executes the prior once: its success is the
+/// "prior" figure), the human video V for Φ, the twin's scene lifted through the *estimated*
+/// calibration, the screen, and the simulated Stretch — owned in one place and handed to the loop
+/// as a WhirlTask.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "whirl/common/pose.h"
+#include "whirl/learner/whirl.h"
+#include "whirl/sim/prior_trial.h"
+#include "whirl/sim/simulated_robot.h"
+#include "whirl/sim/task.h"
+#include "whirl/twin/config.h"
+#include "whirl/twin/robot.h"
+
+namespace whirl::sim {
+
+struct SimTaskOptions {
+  PriorTrialOptions prior_trial;
+  SimulatedRobotOptions robot;
+  /// Every `human_video_stride`-th frame of the demonstration goes into V (15: 2 fps at 30 fps).
+  int human_video_stride = 15;
+};
+
+class SimTask {
+ public:
+  /// Renders the demonstration (seed `demo_seed`) and extracts its prior; builds the scene from a
+  /// simulated depth frame through `X_BC_estimated`. `task` and `robot` must outlive this object.
+  /// Throws std::invalid_argument (naming the task) when the prior cannot be extracted.
+  SimTask(const Task& task, const twin::RobotModel& robot, std::uint64_t demo_seed,
+          const Pose& X_BC_estimated, const SimTaskOptions& options = {});
+  ~SimTask();
+  SimTask(const SimTask&) = delete;
+  SimTask& operator=(const SimTask&) = delete;
+
+  /// The loop's view of this task (pointers into this object). Its human video is agent-agnostic
+  /// (the hands masked and inpainted) when `agent_agnostic`, raw when not (the ablation); it must
+  /// match WhirlConfig::agent_agnostic.
+  learner::WhirlTask whirl_task(bool agent_agnostic = true) const;
+  const Task& task() const { return task_; }
+  const PriorTrial& prior_trial() const { return prior_trial_; }
+  SimulatedRobot& robot() { return *sim_robot_; }
+
+ private:
+  const Task& task_;
+  const twin::RobotModel& robot_;
+  SimTaskOptions options_;
+  Pose X_BC_;
+  twin::StretchIk ik_;
+  PriorTrial prior_trial_;
+  std::vector<cv::Mat> human_video_, human_video_raw_;
+  std::unique_ptr<twin::Scene> scene_;
+  std::unique_ptr<twin::Screen> screen_;
+  std::unique_ptr<twin::SafetyFilter> filter_;
+  std::unique_ptr<SimulatedRobot> sim_robot_;
+};
+
+}  // namespace whirl::sim
