@@ -20,8 +20,8 @@
 #include "whirl/calibration/camera_model.h"
 #include "whirl/calibration/dataset.h"
 #include "whirl/calibration/floor.h"
-#include "whirl/common/pose.h"
 #include "whirl/calibration/tag_detector.h"
+#include "whirl/common/pose.h"
 
 namespace whirl::calibration {
 

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "whirl/calibration/camera_model.h"
-#include "whirl/common/pose.h"
 #include "whirl/calibration/tag_detector.h"
+#include "whirl/common/pose.h"
 
 namespace whirl::calibration {
 
