@@ -18,15 +18,17 @@
 #include "plot.h"
 #include "whirl/calibration/camera_model.h"
 #include "whirl/calibration/camera_to_base.h"
-#include "whirl/learner/prior.h"
+#include "whirl/prior/prior.h"
+#include "whirl/prior/prior_file.h"
+#include "whirl/prior/reach.h"
 
 namespace whirl::apps {
 namespace {
 
 namespace fs = std::filesystem;
 using calibration::CameraModel;
-using learner::HumanPrior;
-using learner::PriorTrackSample;
+using prior::HumanPrior;
+using prior::PriorTrackSample;
 
 constexpr double kDeg = 180.0 / M_PI;
 
@@ -64,7 +66,7 @@ cv::Mat ColouriseDepth(const cv::Mat& depth) {
 cv::Mat Backdrop(const HumanPrior& prior, const std::string& frames_dir, const fs::path& depth_dir,
                  std::string* what) {
   if (!frames_dir.empty()) {
-    const fs::path path = learner::FramePath(frames_dir, prior.frame_interaction);
+    const fs::path path = prior::FramePath(frames_dir, prior.frame_interaction);
     if (!fs::exists(path)) throw std::invalid_argument(path.string() + ": colour frame not found");
     cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
     if (image.empty())
@@ -72,7 +74,7 @@ cv::Mat Backdrop(const HumanPrior& prior, const std::string& frames_dir, const f
     *what = "colour frame " + std::to_string(prior.frame_interaction);
     return image;
   }
-  const fs::path path = learner::FramePath(depth_dir, prior.frame_interaction);
+  const fs::path path = prior::FramePath(depth_dir, prior.frame_interaction);
   const cv::Mat depth = cv::imread(path.string(), cv::IMREAD_ANYDEPTH);
   if (depth.empty() || depth.type() != CV_16UC1) {
     throw std::invalid_argument(path.string() + ": cannot read the depth frame");
@@ -133,7 +135,7 @@ void DrawPicture(const HumanPrior& prior, const CameraModel& camera, const Pose&
   }
   char line1[160], line2[160];
   std::snprintf(line1, sizeof(line1), "%s hand in contact frames %d-%d (%.2f-%.2f s), gripper %s",
-                learner::HandSideName(prior.hand), prior.frame_interaction, prior.frame_end,
+                prior::HandSideName(prior.hand), prior.frame_interaction, prior.frame_end,
                 prior.t_interaction_s, prior.t_end_s, prior.grasp ? "closed" : "open");
   std::snprintf(line2, sizeof(line2), "yaw %.1f deg, pitch %.1f deg, roll %.1f deg;  on %s",
                 prior.yaw_rad * kDeg, prior.pitch_rad * kDeg, prior.roll_rad * kDeg,
@@ -147,7 +149,7 @@ void DrawPicture(const HumanPrior& prior, const CameraModel& camera, const Pose&
 
   // The contact strip chart below the frame.
   Chart chart;
-  chart.title = "Contact of the " + std::string(learner::HandSideName(prior.hand)) + " hand";
+  chart.title = "Contact of the " + std::string(prior::HandSideName(prior.hand)) + " hand";
   chart.x_label = "frame";
   chart.y_label = "contact";
   chart.x_min = prior.track.front().frame;
@@ -179,22 +181,22 @@ void DrawPicture(const HumanPrior& prior, const CameraModel& camera, const Pose&
 void RunPrior(const std::string& detections, const std::string& depth_dir,
               const std::string& camera_yaml, const std::string& calibration_yaml,
               const std::string& out, const std::string& frames_dir, const std::string& picture,
-              const learner::PriorOptions& options, const std::string& urdf) {
-  HumanPrior prior = learner::ExtractHumanPriorFromFiles(detections, depth_dir, camera_yaml,
+              const prior::PriorOptions& options, const std::string& urdf) {
+  HumanPrior prior = prior::ExtractHumanPriorFromFiles(detections, depth_dir, camera_yaml,
                                                          calibration_yaml, options);
   if (!urdf.empty()) {
     // f_map's reach, with the robot at its calibration pose (base rotation 0).
     const twin::RobotModel robot = twin::RobotModel::LoadUrdf(urdf);
     const twin::StretchIk ik(robot);
-    learner::KeepWithinReach(prior, robot, ik, robot.ZeroPositions());
+    prior::KeepWithinReach(prior, robot, ik, robot.ZeroPositions());
   }
-  learner::SavePriorYaml(prior, out);
+  prior::SavePriorYaml(prior, out);
   int detected = 0;
   for (const PriorTrackSample& s : prior.track) detected += s.detected;
   std::printf(
       "Prior of %s: %zu frames; the %s hand (%s), detected in %d\n", detections.c_str(),
-      prior.track.size(), learner::HandSideName(prior.hand),
-      options.hand == learner::HandChoice::kAuto ? "in object contact most often" : "asked for",
+      prior.track.size(), prior::HandSideName(prior.hand),
+      options.hand == prior::HandChoice::kAuto ? "in object contact most often" : "asked for",
       detected);
   std::printf(
       "interaction: frames %d..%d, t_interaction %.3f s, t_end %.3f s (%.2f s of contact)\n",
@@ -252,7 +254,7 @@ void AddPriorCommand(CLI::App& app, int* exit_code) {
   auto frames = std::make_shared<std::string>();
   auto picture = std::make_shared<std::string>();
   auto hand = std::make_shared<std::string>("auto");
-  auto options = std::make_shared<learner::PriorOptions>();
+  auto options = std::make_shared<prior::PriorOptions>();
   auto urdf = std::make_shared<std::string>();
   auto no_reach = std::make_shared<bool>(false);
   cmd->add_option("--detections", *detections, "detections.jsonl (100DOH, one line per frame)")
@@ -296,10 +298,10 @@ void AddPriorCommand(CLI::App& app, int* exit_code) {
   cmd->add_flag("--no-reach", *no_reach,
                 "Write the human's waypoints even where the robot cannot reach them");
   cmd->callback([=] {
-    learner::PriorOptions o = *options;
-    o.hand = *hand == "L"   ? learner::HandChoice::kLeft
-             : *hand == "R" ? learner::HandChoice::kRight
-                            : learner::HandChoice::kAuto;
+    prior::PriorOptions o = *options;
+    o.hand = *hand == "L"   ? prior::HandChoice::kLeft
+             : *hand == "R" ? prior::HandChoice::kRight
+                            : prior::HandChoice::kAuto;
     std::string why;
     if (!o.IsValid(&why)) throw std::invalid_argument("prior: " + why);
     RunPrior(*detections, *depth, *camera, *calibration, *out, *frames, *picture, o,

@@ -18,7 +18,8 @@
 #include "plot.h"
 #include "progress.h"
 #include "whirl/calibration/camera_to_base.h"
-#include "whirl/learner/prior.h"
+#include "whirl/prior/prior.h"
+#include "whirl/prior/prior_file.h"
 #include "whirl/sim/calibration_views.h"
 #include "whirl/sim/execution_error.h"
 #include "whirl/sim/human_demo.h"
@@ -187,7 +188,7 @@ void AddSimCommands(CLI::App& app, int* exit_code) {
       if (!(*fps > 0.0)) throw std::invalid_argument("--fps must be > 0");
       const sim::Task t = sim::LoadTaskYaml(*task);
       const twin::RobotModel robot = twin::RobotModel::LoadUrdf(t.robot_urdf);
-      const twin::Psi psi = learner::LoadPriorPsi(*psi_path);
+      const twin::Psi psi = prior::LoadPriorPsi(*psi_path);
       const twin::DryRunConfig cfg = config->empty() ? twin::DryRunConfig{} : twin::LoadDryRunConfigYaml(*config);
       const Pose X_BC = calib->empty() ? t.X_BC : calibration::LoadCalibrationYaml(*calib).X_BC;
       const twin::StretchIk ik(robot);
@@ -229,9 +230,9 @@ void AddSimCommands(CLI::App& app, int* exit_code) {
             sim::RgbdOptions o;
             o.seed = *seed * 100003 + static_cast<std::uint64_t>(index);
             const sim::RgbdFrame r = view.Render(f.q_kitchen, &f.q_robot, o);
-            WriteImage(learner::FramePath(dir / "frames", index), r.colour_bgr);
-            WriteImage(learner::FramePath(dir / "depth", index), r.depth_mm);
-            WriteImage(learner::FramePath(dir / "labels", index), r.label);
+            WriteImage(prior::FramePath(dir / "frames", index), r.colour_bgr);
+            WriteImage(prior::FramePath(dir / "depth", index), r.depth_mm);
+            WriteImage(prior::FramePath(dir / "labels", index), r.label);
             frames.push_back(r.colour_bgr);
             t_s.push_back(f.t_s);
             object_q.push_back(f.q_kitchen[object_index]);

@@ -21,7 +21,8 @@
 #include "whirl/calibration/depth_lifting.h"
 #include "whirl/calibration/point_cloud.h"
 #include "whirl/common/json_lines.h"
-#include "whirl/learner/prior.h"
+#include "whirl/prior/prior.h"
+#include "whirl/prior/prior_file.h"
 #include "whirl/twin/config.h"
 #include "whirl/twin/robot_model.h"
 #include "whirl/twin/scene.h"
@@ -90,15 +91,11 @@ std::vector<Psi> ReadSamples(const fs::path& path) {
   std::vector<Psi> out;
   ForEachJsonLine(in, path.string(), [&](const nlohmann::json& j, const JsonLine& line) {
     const std::string& where = line.where;
-    if (!j.is_object() || !j.contains("psi") || !j["psi"].is_array()) {
-      throw std::invalid_argument(where + ": missing field 'psi' (a list of 13 numbers)");
+    if (!j.is_object() || !j.contains("psi")) {
+      throw std::invalid_argument(where + ": missing field 'psi' (a list of " +
+                                  std::to_string(twin::kPsiSize) + " numbers)");
     }
-    std::vector<double> v;
-    for (const auto& x : j["psi"]) {
-      if (!x.is_number()) throw std::invalid_argument(where + ": field 'psi' holds a value that is not a number");
-      v.push_back(x.get<double>());
-    }
-    out.push_back(Psi::FromVector(v, where + ": field 'psi'"));
+    out.push_back(Psi::FromJson(j["psi"], where + ": field 'psi'"));
   });
   if (out.empty()) throw std::invalid_argument(path.string() + ": holds no samples");
   return out;
@@ -301,7 +298,7 @@ void AddTwinCommands(CLI::App& app, int* exit_code) {
       if (!samples->empty()) {
         psis = ReadSamples(*samples);
       } else {
-        const Psi center = learner::LoadPriorPsi(*prior);
+        const Psi center = prior::LoadPriorPsi(*prior);
         std::vector<double> s = ParseList(*sigma, "--sigma");
         if (s.size() == 1) s.assign(twin::kPsiSize, s[0]);
         if (s.size() != static_cast<size_t>(twin::kPsiSize)) throw std::invalid_argument("--sigma: give 1 or 13 numbers");

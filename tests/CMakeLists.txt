@@ -2,6 +2,26 @@ include(GoogleTest)
 # Shared test helpers (test_tmp.h).
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 
+# The module rule (docs/architecture.md): the real-robot modules neither include nor link the
+# simulator. Each library's link libraries are written at generate time for the check to follow.
+set(module_links "")
+foreach(t whirl_common whirl_calibration whirl_twin whirl_prior whirl_learner whirl_sim
+          whirl_bullet whirl_bullet_collision)
+  if(TARGET ${t})
+    get_target_property(type ${t} TYPE)
+    if(type STREQUAL "INTERFACE_LIBRARY")
+      string(APPEND module_links "${t}: $<TARGET_PROPERTY:${t},INTERFACE_LINK_LIBRARIES>\n")
+    else()
+      string(APPEND module_links "${t}: $<TARGET_PROPERTY:${t},LINK_LIBRARIES> $<TARGET_PROPERTY:${t},INTERFACE_LINK_LIBRARIES>\n")
+    endif()
+  endif()
+endforeach()
+file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/module_links.txt CONTENT "${module_links}")
+add_test(NAME structure.module_rule
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DLINKS_FILE=${CMAKE_BINARY_DIR}/module_links.txt
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_module_rule.cmake)
+
 # One test binary per module; one source file per library source file.
 add_executable(common_tests
   common/json_lines_test.cc
@@ -48,15 +68,21 @@ add_test(NAME cli.twin
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/twin_cli_test.sh $<TARGET_FILE:whirl>)
 set_tests_properties(cli.twin PROPERTIES TIMEOUT 600)
 
+add_executable(prior_tests
+  prior/detections_test.cc
+  prior/prior_test.cc
+  prior/reach_test.cc
+  prior/savitzky_golay_test.cc
+)
+target_link_libraries(prior_tests PRIVATE whirl::prior GTest::gtest_main opencv_core opencv_imgcodecs)
+target_compile_definitions(prior_tests PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(prior_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
 add_executable(learner_tests
   learner/agent_agnostic_test.cc
-  learner/detections_test.cc
   learner/evaluation_test.cc
   learner/experiment_store_test.cc
   learner/policy_test.cc
-  learner/prior_test.cc
-  learner/reach_test.cc
-  learner/savitzky_golay_test.cc
   learner/torchscript_encoder_test.cc
   learner/video_encoder_test.cc
   learner/whirl_config_test.cc

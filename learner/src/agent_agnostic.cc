@@ -43,7 +43,7 @@ void CheckVideo(const std::vector<cv::Mat>& frames, const std::string& where) {
 
 }  // namespace
 
-cv::Mat HumanMask(const DetectionFrame& frame, cv::Size size, double min_score, double grow,
+cv::Mat HumanMask(const prior::DetectionFrame& frame, cv::Size size, double min_score, double grow,
                   int dilate_px) {
   if (size.width <= 0 || size.height <= 0) {
     throw std::invalid_argument("HumanMask: image size " + SizeText(size) + " is empty");
@@ -55,7 +55,7 @@ cv::Mat HumanMask(const DetectionFrame& frame, cv::Size size, double min_score, 
     throw std::invalid_argument("HumanMask: dilate_px must be >= 0, got " + std::to_string(dilate_px));
   }
   cv::Mat mask = cv::Mat::zeros(size, CV_8UC1);
-  for (const HandDetection& hand : frame.hands) {
+  for (const prior::HandDetection& hand : frame.hands) {
     if (!(hand.score >= min_score)) continue;
     const auto& b = hand.bbox_px;
     const double w = b[2] - b[0], h = b[3] - b[1];

@@ -43,22 +43,6 @@ T Read(const Json& j, const char* key, const std::string& where) {
   }
 }
 
-std::array<double, 13> ReadPsi(const Json& j, const char* key, const std::string& where) {
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_array() || it->size() != 13) {
-    throw std::invalid_argument(where + ": field '" + key + "' must be a list of 13 numbers");
-  }
-  std::array<double, 13> v{};
-  for (int i = 0; i < 13; ++i) {
-    const Json& x = (*it)[i];
-    if (!x.is_number()) {
-      throw std::invalid_argument(where + ": field '" + key + "' [" + std::to_string(i) +
-                                  "] must be a number");
-    }
-    v[i] = x.get<double>();
-  }
-  return v;
-}
 
 void FsyncPath(const fs::path& path, bool directory) {
   const int fd = ::open(path.c_str(), directory ? O_RDONLY | O_DIRECTORY : O_RDONLY);
@@ -79,7 +63,7 @@ std::string SampleRecordJson(const SampleRecord& r) {
   j["delta_psi"] = Json::array();
   for (double x : r.delta_psi) j["delta_psi"].push_back(Number(x));
   j["psi"] = Json::array();
-  for (double x : r.psi) j["psi"].push_back(Number(x));
+  for (double x : r.psi.v) j["psi"].push_back(Number(x));
   j["verdict"] = r.verdict;
   j["verdict_step"] = r.verdict_step;
   j["verdict_link"] = r.verdict_link;
@@ -108,8 +92,9 @@ SampleRecord ParseSampleRecord(const std::string& line, const std::string& where
   r.index = Read<int>(j, "index", where);
   r.attempt = Read<int>(j, "attempt", where);
   r.policy = Read<std::string>(j, "policy", where);
-  r.delta_psi = ReadPsi(j, "delta_psi", where);
-  r.psi = ReadPsi(j, "psi", where);
+  r.delta_psi = twin::Psi::FromJson(j.contains("delta_psi") ? j["delta_psi"] : Json(),
+                                     where + ": field 'delta_psi'").v;
+  r.psi = twin::Psi::FromJson(j.contains("psi") ? j["psi"] : Json(), where + ": field 'psi'");
   r.verdict = Read<std::string>(j, "verdict", where);
   r.verdict_step = Read<int>(j, "verdict_step", where);
   r.verdict_link = Read<std::string>(j, "verdict_link", where);

@@ -20,14 +20,15 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Bitwise equality of doubles (NaN == NaN), for checking a replayed record.
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
 
-struct Executed {
+}  // namespace
+
+// A sample that executed: its residual and what it scored.
+struct Whirl::Executed {
   Eigen::VectorXf delta;
   double cost = 0.0;
   double change = 0.0;
   int index = 0;
 };
-
-}  // namespace
 
 std::uint64_t DeriveSeed(std::uint64_t base, std::initializer_list<std::uint64_t> key) {
   std::uint64_t h = SplitMix(base);
@@ -69,7 +70,7 @@ bool WhirlConfig::IsValid(std::string* why) const {
     return fail("explore_probability must be in [0, 1]");
   }
   if (!(sigma > 0.0)) return fail("sigma must be > 0");
-  for (int i = 0; i < 13; ++i) {
+  for (int i = 0; i < twin::kPsiSize; ++i) {
     if (!(psi_scale[i] > 0.0)) return fail("psi_scale[" + std::to_string(i) + "] must be > 0");
   }
   if (max_attempts < 1) return fail("max_attempts must be >= 1");
@@ -83,7 +84,7 @@ bool WhirlConfig::IsValid(std::string* why) const {
 }
 
 std::vector<cv::Mat> MakeHumanVideo(const std::vector<cv::Mat>& frames,
-                                    const std::vector<DetectionFrame>& detections,
+                                    const std::vector<prior::DetectionFrame>& detections,
                                     cv::Size size, bool agent_agnostic,
                                     const std::vector<cv::Mat>& person_masks) {
   std::vector<cv::Mat> out;
@@ -92,10 +93,10 @@ std::vector<cv::Mat> MakeHumanVideo(const std::vector<cv::Mat>& frames,
     cv::Mat small;
     cv::resize(frames[i], small, size, 0, 0, cv::INTER_AREA);
     if (agent_agnostic && i < detections.size()) {
-      DetectionFrame scaled = detections[i];
+      prior::DetectionFrame scaled = detections[i];
       const double sx = static_cast<double>(size.width) / frames[i].cols;
       const double sy = static_cast<double>(size.height) / frames[i].rows;
-      for (HandDetection& h : scaled.hands) {
+      for (prior::HandDetection& h : scaled.hands) {
         h.bbox_px = {h.bbox_px[0] * sx, h.bbox_px[1] * sy, h.bbox_px[2] * sx, h.bbox_px[3] * sy};
       }
       cv::Mat mask = HumanMask(scaled, size);
@@ -129,9 +130,11 @@ Eigen::VectorXf Whirl::Condition(const std::vector<cv::Mat>& human_video) const 
   return encoder_.EncodeVideo(human_video);
 }
 
-void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& progress) {
+namespace {
+
+void CheckTasks(const WhirlConfig& config, const std::vector<WhirlTask>& tasks) {
   std::string why;
-  if (!config_.IsValid(&why)) throw std::invalid_argument("WHIRL config: " + why);
+  if (!config.IsValid(&why)) throw std::invalid_argument("WHIRL config: " + why);
   if (tasks.empty()) throw std::invalid_argument("WHIRL: no tasks");
   for (const WhirlTask& t : tasks) {
     const std::string where = "WHIRL task '" + t.name + "': ";
@@ -147,6 +150,117 @@ void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& prog
   if (std::none_of(tasks.begin(), tasks.end(), [](const WhirlTask& t) { return !t.evaluate_only; })) {
     throw std::invalid_argument("WHIRL: every task is evaluate_only: nothing to train on");
   }
+}
+
+// A sample's residual ΔΨ (scaled units) and the policy that drew it.
+struct Draw {
+  Eigen::VectorXf delta;
+  std::string policy;
+};
+
+// Iteration 0 (and any iteration before a policy exists): N(0, σ²); behaviour cloning: its
+// prediction; later: π_exp with probability p (training tasks), π otherwise.
+Draw DrawResidual(const WhirlConfig& config, int it, bool evaluate_only,
+                  const Eigen::VectorXf& condition, std::uint64_t seed,
+                  const RegressionPolicy* bc, const CvaePolicy* pi, const CvaePolicy* pi_exp) {
+  Draw d{Eigen::VectorXf(twin::kPsiSize), ""};
+  std::mt19937_64 rng(seed);
+  const bool explore =
+      std::uniform_real_distribution<double>(0.0, 1.0)(rng) < config.explore_probability;
+  if (bc != nullptr) {
+    d.delta = bc->Predict(condition);
+    d.policy = "bc";
+  } else if (it == 0 || pi == nullptr) {
+    std::normal_distribution<double> normal(0.0, config.sigma);
+    for (int i = 0; i < twin::kPsiSize; ++i) d.delta[i] = static_cast<float>(normal(rng));
+    d.policy = "gaussian";
+  } else if (explore && pi_exp != nullptr && !evaluate_only) {
+    d.delta = pi_exp->Sample(condition, DeriveSeed(seed, {1}));
+    d.policy = "pi_exp";
+  } else {
+    d.delta = pi->Sample(condition, DeriveSeed(seed, {1}));
+    d.policy = "pi";
+  }
+  return d;
+}
+
+// The record of a draw before it is screened: Ψ = prior + ΔΨ · psi_scale.
+SampleRecord NewRecord(int it, const WhirlTask& task, int m, int attempt, const Draw& draw,
+                       const twin::PsiArray& psi_scale) {
+  SampleRecord r;
+  r.iteration = it;
+  r.task = task.name;
+  r.index = m;
+  r.attempt = attempt;
+  r.policy = draw.policy;
+  for (int i = 0; i < twin::kPsiSize; ++i) r.delta_psi[i] = draw.delta[i];
+  r.psi = task.prior.PlusScaled(r.delta_psi, psi_scale);
+  return r;
+}
+
+// Replaying an interrupted run: the record (line `line` of `file`) must be what this run draws.
+void CheckReplay(const SampleRecord& old, const SampleRecord& r, std::size_t line,
+                 const std::filesystem::path& file) {
+  bool same = old.iteration == r.iteration && old.task == r.task && old.index == r.index &&
+              old.attempt == r.attempt && old.policy == r.policy;
+  for (int i = 0; i < twin::kPsiSize && same; ++i) same = SameBits(old.delta_psi[i], r.delta_psi[i]);
+  if (same) return;
+  throw std::runtime_error(
+      file.string() + ":" + std::to_string(line) + ": the recorded sample (iteration " +
+      std::to_string(old.iteration) + ", task " + old.task + ", sample " +
+      std::to_string(old.index) + ", attempt " + std::to_string(old.attempt) + ", " +
+      old.policy + ") is not what this config draws there (iteration " +
+      std::to_string(r.iteration) + ", task " + r.task + ", sample " + std::to_string(r.index) +
+      ", attempt " + std::to_string(r.attempt) + ", " + r.policy +
+      "): resume with the config and tasks the experiment was started with");
+}
+
+// The video cut to `n` frames (and the joint readings with them) before masking.
+twin::RobotVideo CutVideo(const twin::RobotVideo& video, int n) {
+  twin::RobotVideo cut;
+  for (int i : EvenlySpacedIndices(static_cast<int>(video.colour.size()), n)) {
+    cut.colour.push_back(video.colour[i]);
+    cut.q_robot.push_back(video.q_robot.at(i));
+  }
+  cut.stopped = video.stopped;
+  cut.stop_reason = video.stop_reason;
+  return cut;
+}
+
+}  // namespace
+
+void Whirl::ScreenAndExecute(const WhirlTask& task, const std::vector<cv::Mat>& human,
+                             std::uint64_t augment_seed, std::uint64_t seed,
+                             SampleRecord& r) const {
+  const twin::Trajectory trajectory =
+      twin::MakeTrajectory(*task.robot, *task.ik, task.q_start, r.psi, task.trajectory);
+  twin::Verdict verdict;
+  const std::optional<twin::ScreenedTrajectory> screened = task.filter->Check(trajectory, &verdict);
+  r.verdict = verdict.ok ? "ok" : verdict.reason;
+  r.verdict_step = verdict.step;
+  r.verdict_link = verdict.link;
+  r.verdict_detail = verdict.detail;
+  r.cost = kNaN;
+  r.change = kNaN;
+  if (!screened) return;
+  const twin::RobotVideo video =
+      CutVideo(task.robot_io->Execute(*screened, DeriveSeed(seed, {2})), config_.video_frames);
+  const std::vector<cv::Mat> frames =
+      AgentAgnosticRobotVideo(video, task, config_.robot_mask_dilate_px, config_.agent_agnostic);
+  r.executed = true;
+  // The same augmentations for every sample of the task (augment_seed): the elites are chosen by
+  // comparing the samples' costs, so each must be measured through the same views. (Seeded per
+  // sample, the crops and flips moved the cost more than a drawer's opening did:
+  // docs/learner.md, "The cost's augmentations".)
+  r.cost = VideoCost(encoder_, human, frames, config_.augment, augment_seed);
+  r.change = ChangeScore(encoder_, frames);
+  r.stopped = video.stopped;
+  r.stop_reason = video.stop_reason;
+  if (task.judge != nullptr) r.success = task.judge->LastSuccess();
+}
+
+void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& progress) {
+  CheckTasks(config_, tasks);
   const int K = static_cast<int>(tasks.size());
   std::vector<std::vector<cv::Mat>> human(K);
   std::vector<Eigen::VectorXf> condition(K);
@@ -154,15 +268,13 @@ void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& prog
     human[k] = EvenlySpacedFrames(tasks[k].human_video, config_.video_frames);
     condition[k] = Condition(human[k]);
   }
-  const int condition_dim = static_cast<int>(condition[0].size());
-
   const std::vector<SampleRecord> recorded = store_.records();  // a copy: Append grows the store
   std::size_t replay = 0;
-
   for (int it = 0; it < config_.iterations; ++it) {
     std::vector<std::vector<Executed>> executed(K);
     for (int k = 0; k < K; ++k) {
       const WhirlTask& task = tasks[k];
+      const std::uint64_t augment_seed = DeriveSeed(config_.seed, {4, static_cast<std::uint64_t>(k)});
       const int M = task.evaluate_only ? config_.test_samples : config_.samples;
       for (int m = 0; m < M; ++m) {
         for (int attempt = 0; attempt < config_.max_attempts; ++attempt) {
@@ -170,166 +282,94 @@ void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& prog
                                                                static_cast<std::uint64_t>(k),
                                                                static_cast<std::uint64_t>(m),
                                                                static_cast<std::uint64_t>(attempt)});
-          // The draw.
-          Eigen::VectorXf delta(13);
-          std::string policy;
-          std::mt19937_64 rng(seed);
-          const bool explore = std::uniform_real_distribution<double>(0.0, 1.0)(rng) <
-                               config_.explore_probability;
-          if (bc_) {
-            delta = bc_->Predict(condition[k]);
-            policy = "bc";
-          } else if (it == 0 || !pi_) {
-            std::normal_distribution<double> normal(0.0, config_.sigma);
-            for (int i = 0; i < 13; ++i) delta[i] = static_cast<float>(normal(rng));
-            policy = "gaussian";
-          } else if (explore && pi_exp_ && !task.evaluate_only) {
-            delta = pi_exp_->Sample(condition[k], DeriveSeed(seed, {1}));
-            policy = "pi_exp";
-          } else {
-            delta = pi_->Sample(condition[k], DeriveSeed(seed, {1}));
-            policy = "pi";
-          }
-          SampleRecord r;
-          r.iteration = it;
-          r.task = task.name;
-          r.index = m;
-          r.attempt = attempt;
-          r.policy = policy;
-          twin::Psi psi = task.prior;
-          for (int i = 0; i < 13; ++i) {
-            r.delta_psi[i] = delta[i];
-            psi.v[i] += static_cast<double>(delta[i]) * config_.psi_scale[i];
-            r.psi[i] = psi.v[i];
-          }
+          const Draw draw = DrawResidual(config_, it, task.evaluate_only, condition[k], seed,
+                                         bc_.get(), pi_.get(), pi_exp_.get());
+          SampleRecord r = NewRecord(it, task, m, attempt, draw, config_.psi_scale);
           if (replay < recorded.size()) {
-            // Replaying an interrupted run: the record must be what this run draws.
-            const SampleRecord& old = recorded[replay];
-            bool same = old.iteration == r.iteration && old.task == r.task && old.index == r.index &&
-                        old.attempt == r.attempt && old.policy == r.policy;
-            for (int i = 0; i < 13 && same; ++i) same = SameBits(old.delta_psi[i], r.delta_psi[i]);
-            if (!same) {
-              throw std::runtime_error(
-                  (store_.dir() / "record.jsonl").string() + ":" + std::to_string(replay + 1) +
-                  ": the recorded sample (iteration " + std::to_string(old.iteration) + ", task " +
-                  old.task + ", sample " + std::to_string(old.index) + ", attempt " +
-                  std::to_string(old.attempt) + ", " + old.policy +
-                  ") is not what this config draws there (iteration " + std::to_string(it) +
-                  ", task " + task.name + ", sample " + std::to_string(m) + ", attempt " +
-                  std::to_string(attempt) + ", " + policy +
-                  "): resume with the config and tasks the experiment was started with");
-            }
-            r = old;
-            ++replay;
+            CheckReplay(recorded[replay], r, replay + 1, store_.dir() / "record.jsonl");
+            r = recorded[replay++];
           } else {
-            const twin::Trajectory trajectory =
-                twin::MakeTrajectory(*task.robot, *task.ik, task.q_start, psi, task.trajectory);
-            twin::Verdict verdict;
-            const std::optional<twin::ScreenedTrajectory> screened = task.filter->Check(trajectory, &verdict);
-            r.verdict = verdict.ok ? "ok" : verdict.reason;
-            r.verdict_step = verdict.step;
-            r.verdict_link = verdict.link;
-            r.verdict_detail = verdict.detail;
-            r.cost = kNaN;
-            r.change = kNaN;
-            if (screened) {
-              twin::RobotVideo video = task.robot_io->Execute(*screened, DeriveSeed(seed, {2}));
-              {
-                // Cut to video_frames (and the joint readings with them) before masking.
-                twin::RobotVideo cut;
-                for (int i : EvenlySpacedIndices(static_cast<int>(video.colour.size()), config_.video_frames)) {
-                  cut.colour.push_back(video.colour[i]);
-                  cut.q_robot.push_back(video.q_robot.at(i));
-                }
-                cut.stopped = video.stopped;
-                cut.stop_reason = video.stop_reason;
-                video = std::move(cut);
-              }
-              const std::vector<cv::Mat> frames = AgentAgnosticRobotVideo(
-                  video, task, config_.robot_mask_dilate_px, config_.agent_agnostic);
-              r.executed = true;
-              // The same augmentations for every sample of the task: the elites are chosen by
-              // comparing the samples' costs, so each must be measured through the same views.
-              // (Seeded per sample, the crops and flips moved the cost more than a drawer's
-              // opening did: docs/learner.md, "The cost's augmentations".)
-              r.cost = VideoCost(encoder_, human[k], frames, config_.augment,
-                                 DeriveSeed(config_.seed, {4, static_cast<std::uint64_t>(k)}));
-              r.change = ChangeScore(encoder_, frames);
-              r.stopped = video.stopped;
-              r.stop_reason = video.stop_reason;
-              if (task.judge != nullptr) r.success = task.judge->LastSuccess();
-            }
+            ScreenAndExecute(task, human[k], augment_seed, seed, r);
             store_.Append(r);
           }
           if (r.executed) {
-            if (!task.evaluate_only) executed[k].push_back({delta, r.cost, r.change, m});
+            if (!task.evaluate_only) executed[k].push_back({draw.delta, r.cost, r.change, m});
             break;
           }
         }
         if (progress) progress(it, task.name, m + 1, M);
       }
     }
-
-    // Fit π to the elites and π_exp to the samples that changed the scene most, or load the
-    // policies this iteration's checkpoint holds (a resumed run).
-    if (store_.HasCheckpoint(it)) {
-      const auto dir = store_.CheckpointDir(it);
-      if (std::filesystem::exists(dir / "pi.bin")) {
-        pi_ = std::make_unique<CvaePolicy>(CvaePolicy::Load(dir / "pi.bin"));
-        pi_exp_ = std::make_unique<CvaePolicy>(CvaePolicy::Load(dir / "pi_exp.bin"));
-      }
-      if (std::filesystem::exists(dir / "bc.bin")) {
-        bc_ = std::make_unique<RegressionPolicy>(RegressionPolicy::Load(dir / "bc.bin"));
-      }
-      continue;
-    }
-    if (config_.behaviour_cloning && bc_) {
-      // Behaviour cloning fits once, after iteration 0.
-      store_.WriteCheckpoint(it, [&](const std::filesystem::path& tmp) { bc_->Save(tmp / "bc.bin"); });
-      continue;
-    }
-    std::vector<Eigen::VectorXf> c_task, x_task, c_exp, x_exp;
-    for (int k = 0; k < K; ++k) {
-      std::vector<Executed> by_cost = executed[k], by_change = executed[k];
-      std::stable_sort(by_cost.begin(), by_cost.end(),
-                       [](const Executed& a, const Executed& b) { return a.cost < b.cost; });
-      std::stable_sort(by_change.begin(), by_change.end(),
-                       [](const Executed& a, const Executed& b) { return a.change > b.change; });
-      const std::size_t n = std::min<std::size_t>(config_.elites, by_cost.size());
-      for (std::size_t i = 0; i < n; ++i) {
-        c_task.push_back(condition[k]);
-        x_task.push_back(by_cost[i].delta);
-        c_exp.push_back(condition[k]);
-        x_exp.push_back(by_change[i].delta);
-      }
-    }
-    if (!x_task.empty()) {
-      auto rows = [&](const std::vector<Eigen::VectorXf>& v) {
-        Eigen::MatrixXf m(static_cast<Eigen::Index>(v.size()), v[0].size());
-        for (std::size_t i = 0; i < v.size(); ++i) m.row(static_cast<Eigen::Index>(i)) = v[i].transpose();
-        return m;
-      };
-      if (config_.behaviour_cloning) {
-        bc_ = std::make_unique<RegressionPolicy>(condition_dim, 13, config_.cvae,
-                                                 DeriveSeed(config_.seed, {1000, 2}));
-        bc_->Fit(rows(c_task), rows(x_task), DeriveSeed(config_.seed, {1003, static_cast<std::uint64_t>(it)}));
-        store_.WriteCheckpoint(it, [&](const std::filesystem::path& tmp) { bc_->Save(tmp / "bc.bin"); });
-        continue;
-      }
-      if (!pi_) {
-        pi_ = std::make_unique<CvaePolicy>(condition_dim, 13, config_.cvae, DeriveSeed(config_.seed, {1000, 0}));
-        pi_exp_ = std::make_unique<CvaePolicy>(condition_dim, 13, config_.cvae, DeriveSeed(config_.seed, {1000, 1}));
-      }
-      pi_->Fit(rows(c_task), rows(x_task), DeriveSeed(config_.seed, {1001, static_cast<std::uint64_t>(it)}));
-      pi_exp_->Fit(rows(c_exp), rows(x_exp), DeriveSeed(config_.seed, {1002, static_cast<std::uint64_t>(it)}));
-    }
-    store_.WriteCheckpoint(it, [&](const std::filesystem::path& tmp) {
-      if (pi_) {
-        pi_->Save(tmp / "pi.bin");
-        pi_exp_->Save(tmp / "pi_exp.bin");
-      }
-    });
+    if (!LoadCheckpoint(it)) FitIteration(it, executed, condition);
   }
+}
+
+bool Whirl::LoadCheckpoint(int it) {
+  if (!store_.HasCheckpoint(it)) return false;
+  const auto dir = store_.CheckpointDir(it);
+  if (std::filesystem::exists(dir / "pi.bin")) {
+    pi_ = std::make_unique<CvaePolicy>(CvaePolicy::Load(dir / "pi.bin"));
+    pi_exp_ = std::make_unique<CvaePolicy>(CvaePolicy::Load(dir / "pi_exp.bin"));
+  }
+  if (std::filesystem::exists(dir / "bc.bin")) {
+    bc_ = std::make_unique<RegressionPolicy>(RegressionPolicy::Load(dir / "bc.bin"));
+  }
+  return true;
+}
+
+void Whirl::FitIteration(int it, const std::vector<std::vector<Executed>>& executed,
+                         const std::vector<Eigen::VectorXf>& condition) {
+  if (config_.behaviour_cloning && bc_) {
+    // Behaviour cloning fits once, after iteration 0.
+    store_.WriteCheckpoint(it, [&](const std::filesystem::path& tmp) { bc_->Save(tmp / "bc.bin"); });
+    return;
+  }
+  // π to each task's elites (lowest cost), π_exp to the samples that changed the scene most.
+  std::vector<Eigen::VectorXf> c_task, x_task, c_exp, x_exp;
+  for (std::size_t k = 0; k < executed.size(); ++k) {
+    std::vector<Executed> by_cost = executed[k], by_change = executed[k];
+    std::stable_sort(by_cost.begin(), by_cost.end(),
+                     [](const Executed& a, const Executed& b) { return a.cost < b.cost; });
+    std::stable_sort(by_change.begin(), by_change.end(),
+                     [](const Executed& a, const Executed& b) { return a.change > b.change; });
+    const std::size_t n = std::min<std::size_t>(config_.elites, by_cost.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      c_task.push_back(condition[k]);
+      x_task.push_back(by_cost[i].delta);
+      c_exp.push_back(condition[k]);
+      x_exp.push_back(by_change[i].delta);
+    }
+  }
+  if (!x_task.empty()) {
+    auto rows = [&](const std::vector<Eigen::VectorXf>& v) {
+      Eigen::MatrixXf m(static_cast<Eigen::Index>(v.size()), v[0].size());
+      for (std::size_t i = 0; i < v.size(); ++i) m.row(static_cast<Eigen::Index>(i)) = v[i].transpose();
+      return m;
+    };
+    const int condition_dim = static_cast<int>(condition[0].size());
+    const auto it_seed = static_cast<std::uint64_t>(it);
+    if (config_.behaviour_cloning) {
+      bc_ = std::make_unique<RegressionPolicy>(condition_dim, twin::kPsiSize, config_.cvae,
+                                               DeriveSeed(config_.seed, {1000, 2}));
+      bc_->Fit(rows(c_task), rows(x_task), DeriveSeed(config_.seed, {1003, it_seed}));
+      store_.WriteCheckpoint(it, [&](const std::filesystem::path& tmp) { bc_->Save(tmp / "bc.bin"); });
+      return;
+    }
+    if (!pi_) {
+      pi_ = std::make_unique<CvaePolicy>(condition_dim, twin::kPsiSize, config_.cvae,
+                                         DeriveSeed(config_.seed, {1000, 0}));
+      pi_exp_ = std::make_unique<CvaePolicy>(condition_dim, twin::kPsiSize, config_.cvae,
+                                             DeriveSeed(config_.seed, {1000, 1}));
+    }
+    pi_->Fit(rows(c_task), rows(x_task), DeriveSeed(config_.seed, {1001, it_seed}));
+    pi_exp_->Fit(rows(c_exp), rows(x_exp), DeriveSeed(config_.seed, {1002, it_seed}));
+  }
+  store_.WriteCheckpoint(it, [&](const std::filesystem::path& tmp) {
+    if (pi_) {
+      pi_->Save(tmp / "pi.bin");
+      pi_exp_->Save(tmp / "pi_exp.bin");
+    }
+  });
 }
 
 }  // namespace whirl::learner

@@ -32,8 +32,10 @@ WhirlConfig LoadWhirlConfigYaml(const std::filesystem::path& path) {
     else if (key == "seed") {
       c.seed = r.WholeNumber(v, key);
     } else if (key == "psi_scale") {
-      if (!v.IsSequence() || v.size() != 13) r.Fail(key, "must be a list of 13 numbers");
-      for (int i = 0; i < 13; ++i) c.psi_scale[i] = r.Number(v[i], key + "[" + std::to_string(i) + "]");
+      if (!v.IsSequence() || v.size() != static_cast<std::size_t>(twin::kPsiSize)) {
+        r.Fail(key, "must be a list of " + std::to_string(twin::kPsiSize) + " numbers");
+      }
+      for (int i = 0; i < twin::kPsiSize; ++i) c.psi_scale[i] = r.Number(v[i], key + "[" + std::to_string(i) + "]");
     } else if (key == "cvae") {
       r.RequireMap(v, key);
       for (const auto& e : v) {

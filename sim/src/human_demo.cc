@@ -631,7 +631,7 @@ struct SimulatedHumanDemo::Plan {
     return camera.Render(shapes, {}, render);
   }
 
-  std::string Detect(int frame, const Observation* seen) const;
+  prior::DetectionFrame Detect(int frame, const Observation* seen) const;
   cv::Mat SegmentPerson(int frame, const cv::Mat& person) const;
 };
 
@@ -667,9 +667,10 @@ cv::Mat SimulatedHumanDemo::Plan::SegmentPerson(int frame, const cv::Mat& person
   return out;
 }
 
-// One detections.jsonl line. `seen` is null for a frame not rendered (no hand in view): every
-// random draw is made either way, so the line does not depend on whether the frame was rendered.
-std::string SimulatedHumanDemo::Plan::Detect(int frame, const Observation* seen) const {
+// One frame's detections (a detections.jsonl line). `seen` is null for a frame not rendered (no
+// hand in view): every random draw is made either way, so the detections do not depend on
+// whether the frame was rendered.
+prior::DetectionFrame SimulatedHumanDemo::Plan::Detect(int frame, const Observation* seen) const {
   const SimDetectorOptions& d = options.detector;
   const FrameState& f = frames[frame];
   std::mt19937_64 rng(
@@ -683,8 +684,10 @@ std::string SimulatedHumanDemo::Plan::Detect(int frame, const Observation* seen)
     return o;
   };
 
-  nlohmann::ordered_json hands = nlohmann::ordered_json::array();
-  nlohmann::ordered_json objects = nlohmann::ordered_json::array();
+  prior::DetectionFrame out;
+  out.frame = frame;
+  out.t_s = frame / fps;
+  out.line = frame + 1;  // its line in the demonstration's detections.jsonl
   const bool object_seen = seen != nullptr && seen->object.count > 0;
   const std::array<double, 4> object_box =
       object_seen ? seen->object.Box() : std::array<double, 4>{};
@@ -729,19 +732,19 @@ std::string SimulatedHumanDemo::Plan::Detect(int frame, const Observation* seen)
         offset = {Round(v.norm() / 1e4, 7), Round(v.x() / v.norm(), 4), Round(v.y() / v.norm(), 4)};
       }
     }
-    nlohmann::ordered_json h;
-    h["bbox"] = box;
-    h["score"] = Round(score, 4);
-    h["state"] = state;
-    h["side"] = side_right ? "R" : "L";
-    h["offset"] = offset;
+    prior::HandDetection h;
+    h.bbox_px = box;
+    h.score = Round(score, 4);
+    h.state = static_cast<prior::ContactState>(state);
+    h.side = side_right ? prior::HandSide::kRight : prior::HandSide::kLeft;
+    h.offset = offset;
     if (d.wrist_rotation) {
       const Matrix3d R_CH = X_CW.linear() * X_WH.linear();
       const Matrix3d R_err = RotationExp(wrist_bias[k] + d.wrist_noise_rad * n_wrist);
       const Vector3d aa = RotationLog(R_err * R_CH);
-      h["wrist_axis_angle"] = {Round(aa.x(), 5), Round(aa.y(), 5), Round(aa.z(), 5)};
+      h.wrist_axis_angle_C = Vector3d(Round(aa.x(), 5), Round(aa.y(), 5), Round(aa.z(), 5));
     }
-    hands.push_back(h);
+    out.hands.push_back(h);
   }
   {
     std::array<double, 4> n_box;
@@ -749,16 +752,10 @@ std::string SimulatedHumanDemo::Plan::Detect(int frame, const Observation* seen)
     const double u_score = U(rng);
     // The object the hand holds, when the hand is in the picture (100DOH's object box).
     if (f.contact && object_seen && seen->hand[0].count > 0) {
-      objects.push_back(
-          {{"bbox", noisy_box(object_box, n_box)}, {"score", Round(0.6 + 0.35 * u_score, 4)}});
+      out.objects.push_back({noisy_box(object_box, n_box), Round(0.6 + 0.35 * u_score, 4)});
     }
   }
-  nlohmann::ordered_json j;
-  j["frame"] = frame;
-  j["t"] = frame / fps;
-  j["hands"] = hands;
-  j["objects"] = objects;
-  return j.dump();
+  return out;
 }
 
 // --- The demonstration. ---
@@ -1169,7 +1166,7 @@ HumanDemoFrame SimulatedHumanDemo::Frame(int frame, bool render_out_of_view) con
   out.t_s = frame / p.fps;
   const FrameState& f = p.frames[frame];
   if (!render_out_of_view && !f.in_view[0] && !f.in_view[1]) {
-    out.detections_line = p.Detect(frame, nullptr);
+    out.detections = p.Detect(frame, nullptr);
     return out;
   }
   out.rgbd = p.Render(frame);
@@ -1198,7 +1195,7 @@ HumanDemoFrame SimulatedHumanDemo::Frame(int frame, bool render_out_of_view) con
       }
     }
   }
-  out.detections_line = p.Detect(frame, &seen);
+  out.detections = p.Detect(frame, &seen);
   if (p.options.segmenter.enabled) {
     // The person's true pixels: the body and both hands on their forearms.
     const cv::Mat& l = out.rgbd.label;
@@ -1302,7 +1299,7 @@ HumanDemoTruth WriteSimHumanDemo(const Task& task, const SimHumanOptions& option
       throw std::runtime_error((dir / sub).string() + ": cannot create the folder (" +
                                ec.message() + ")");
   }
-  std::string lines;
+  prior::Detections detections;
   const int n = demo.num_frames();
   for (int i = 0; i < n; ++i) {
     const HumanDemoFrame f = demo.Frame(i, /*render_out_of_view=*/true);
@@ -1312,11 +1309,11 @@ HumanDemoTruth WriteSimHumanDemo(const Task& task, const SimHumanOptions& option
     WritePng(dir / "depth" / name, f.rgbd.depth_mm);
     WritePng(dir / "labels" / name, f.rgbd.label);
     if (!f.person_mask.empty()) WritePng(dir / "masks" / name, f.person_mask);
-    lines += f.detections_line + "\n";
+    detections.frames.push_back(f.detections);
     if (progress) progress(i + 1, n);
   }
   const HumanDemoTruth& truth = demo.truth();
-  WriteFile(dir / "detections.jsonl", lines);
+  prior::SaveDetectionsJsonl(detections, dir / "detections.jsonl");
   calibration::SaveCameraYaml(task.camera, dir / "camera.yaml");
   calibration::CalibrationResult calibration;
   calibration.X_BC = truth.X_BC_written;

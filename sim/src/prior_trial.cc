@@ -2,10 +2,9 @@
 
 #include <cmath>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 
-#include "whirl/learner/detections.h"
+#include "whirl/prior/detections.h"
 #include "whirl/sim/kitchen_view.h"
 #include "whirl/twin/trajectory.h"
 
@@ -25,32 +24,31 @@ PriorTrial RunPriorTrial(const Task& task, const twin::RobotModel& robot,
 
   // The video as the detector and the depth camera give it. Frames without a hand in view are
   // not rendered: the prior never reads their depth.
-  std::ostringstream lines;
+  prior::Detections detections;
   std::map<int, cv::Mat> depth;
   for (int i = 0; i < demo.num_frames(); ++i) {
     HumanDemoFrame f = demo.Frame(i, /*render_out_of_view=*/false);
-    lines << f.detections_line << '\n';
+    detections.frames.push_back(std::move(f.detections));
     if (!f.rgbd.depth_mm.empty()) depth[i] = std::move(f.rgbd.depth_mm);
   }
   const std::string source = task.name + " demonstration (seed " + std::to_string(seed) + ")";
+  detections.source = source;
   try {
-    std::istringstream in(lines.str());
-    const learner::Detections detections = learner::ParseDetectionsJsonl(in, source);
-    const learner::DepthForFrame depth_for_frame = [&](int frame) {
+    const prior::DepthForFrame depth_for_frame = [&](int frame) {
       const auto it = depth.find(frame);
       if (it == depth.end()) {
         throw std::invalid_argument(source + ": no depth frame " + std::to_string(frame));
       }
       return it->second;
     };
-    trial.prior = learner::ExtractHumanPrior(detections, depth_for_frame, demo.camera(),
+    trial.prior = prior::ExtractHumanPrior(detections, depth_for_frame, demo.camera(),
                                     trial.truth.X_BC_written, options.prior);
     trial.prior_ok = true;
   } catch (const std::invalid_argument& e) {
     trial.prior_error = e.what();
     return trial;
   }
-  const learner::HumanPrior& prior = trial.prior;
+  const prior::HumanPrior& prior = trial.prior;
   const HumanDemoTruth& truth = trial.truth;
   trial.error_interaction_m = (prior.h_interaction_B - truth.h_interaction_B).norm();
   trial.error_mid_m = (prior.h_mid_B - truth.h_mid_B).norm();
@@ -59,7 +57,7 @@ PriorTrial RunPriorTrial(const Task& task, const twin::RobotModel& robot,
   trial.frame_error_end = prior.frame_end - truth.frame_end;
 
   const Eigen::VectorXd q_start = StartPositions(task, robot);
-  if (options.keep_within_reach) learner::KeepWithinReach(trial.prior, robot, ik, q_start, options.reach);
+  if (options.keep_within_reach) prior::KeepWithinReach(trial.prior, robot, ik, q_start, options.reach);
   {
     // The closing axis (x of the grasp link) where Ψ puts the gripper, from the robot model.
     const twin::GraspTarget target{prior.psi.w_interaction(), prior.psi.yaw_rad(),

@@ -1,6 +1,5 @@
 #include "whirl/sim/sim_task.h"
 
-#include <sstream>
 #include <stdexcept>
 
 #include "whirl/sim/human_demo.h"
@@ -26,17 +25,13 @@ SimTask::SimTask(const Task& task, const twin::RobotModel& robot, std::uint64_t 
   human.seed = demo_seed;
   const SimulatedHumanDemo demo(task, human);
   std::vector<cv::Mat> frames, person_masks;
-  std::vector<learner::DetectionFrame> detections;
-  std::ostringstream lines;
+  std::vector<prior::DetectionFrame> detections;
   for (int i = 0; i < demo.num_frames(); i += options.human_video_stride) {
     HumanDemoFrame f = demo.Frame(i, /*render_out_of_view=*/true);
     frames.push_back(std::move(f.rgbd.colour_bgr));
     person_masks.push_back(std::move(f.person_mask));
-    lines << f.detections_line << '\n';
+    detections.push_back(std::move(f.detections));
   }
-  std::istringstream in(lines.str());
-  const learner::Detections parsed = learner::ParseDetectionsJsonl(in, task.name + " demonstration");
-  detections = parsed.frames;
   const calibration::CameraModel& cam = sim_robot_->camera();
   human_video_ =
       learner::MakeHumanVideo(frames, detections, cv::Size(cam.width_px, cam.height_px), true, person_masks);

@@ -52,12 +52,12 @@ bool Equal(const cv::Mat& a, const cv::Mat& b) {
 // ---------------------------------------------------------------------------------------------
 
 TEST(HumanMaskTest, CoversTheGrownBoxesOfConfidentHands) {
-  DetectionFrame frame;
-  HandDetection hand;
+  prior::DetectionFrame frame;
+  prior::HandDetection hand;
   hand.bbox_px = {50, 40, 70, 60};  // 20 x 20 px
   hand.score = 0.9;
   frame.hands.push_back(hand);
-  HandDetection doubtful = hand;
+  prior::HandDetection doubtful = hand;
   doubtful.bbox_px = {100, 10, 110, 20};
   doubtful.score = 0.3;
   frame.hands.push_back(doubtful);
@@ -80,15 +80,15 @@ TEST(HumanMaskTest, CoversTheGrownBoxesOfConfidentHands) {
 }
 
 TEST(HumanMaskTest, ClipsToTheImageAndRejectsBadArguments) {
-  DetectionFrame frame;
-  HandDetection hand;
+  prior::DetectionFrame frame;
+  prior::HandDetection hand;
   hand.bbox_px = {150, 110, 170, 130};  // partly outside a 160 x 120 image
   hand.score = 1.0;
   frame.hands.push_back(hand);
   const cv::Mat mask = HumanMask(frame, cv::Size(160, 120), 0.5, 0.5, 0);
   // x from 140 to the right edge (159), y from 100 to the bottom (119).
   EXPECT_EQ(cv::countNonZero(mask), 20 * 20);
-  EXPECT_EQ(cv::countNonZero(HumanMask(DetectionFrame{}, cv::Size(160, 120))), 0);
+  EXPECT_EQ(cv::countNonZero(HumanMask(prior::DetectionFrame{}, cv::Size(160, 120))), 0);
   EXPECT_THROW(HumanMask(frame, cv::Size(0, 120)), std::invalid_argument);
   EXPECT_THROW(HumanMask(frame, cv::Size(160, 120), 0.5, -1.0), std::invalid_argument);
   EXPECT_THROW(HumanMask(frame, cv::Size(160, 120), 0.5, 0.5, -1), std::invalid_argument);
@@ -448,10 +448,10 @@ class KitchenVideos {
         continue;
       }
       // The detector boxes the fist (its visible pixels); HumanMask grows the box for the arm.
-      DetectionFrame detections;
+      prior::DetectionFrame detections;
       const cv::Rect box = cv::boundingRect(f.label == sim::kLabelHand);
       if (box.area() > 0) {
-        HandDetection d;
+        prior::HandDetection d;
         d.bbox_px = {static_cast<double>(box.x), static_cast<double>(box.y),
                      static_cast<double>(box.x + box.width - 1), static_cast<double>(box.y + box.height - 1)};
         d.score = 0.95;

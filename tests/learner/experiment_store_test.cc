@@ -28,9 +28,9 @@ SampleRecord Sample(int i) {
   r.index = i % 30;
   r.attempt = i % 3;
   r.policy = i < 30 ? "gaussian" : "pi";
-  for (int k = 0; k < 13; ++k) {
+  for (int k = 0; k < twin::kPsiSize; ++k) {
     r.delta_psi[k] = std::sin(0.1 * i + k) / 3.0;  // digits that must survive the round trip
-    r.psi[k] = 1.0 / (i + k + 1.0);
+    r.psi.v[k] = 1.0 / (i + k + 1.0);
   }
   r.verdict = i % 5 == 0 ? "scene_collision" : "ok";
   r.verdict_step = i % 5 == 0 ? 17 : -1;
@@ -74,7 +74,7 @@ TEST_F(ExperimentStoreTest, RecordsReadBackBitIdentical) {
   for (int i = 0; i < 40; ++i) {
     const SampleRecord& r = store.records()[i];
     EXPECT_EQ(SampleRecordJson(r), SampleRecordJson(Sample(i))) << "record " << i;
-    for (int k = 0; k < 13; ++k) EXPECT_EQ(r.delta_psi[k], Sample(i).delta_psi[k]);  // bit-equal
+    for (int k = 0; k < twin::kPsiSize; ++k) EXPECT_EQ(r.delta_psi[k], Sample(i).delta_psi[k]);  // bit-equal
     EXPECT_EQ(std::isnan(r.cost), i % 5 == 0);
     EXPECT_EQ(r.success.has_value(), i % 5 != 0);
   }

@@ -15,8 +15,9 @@
 
 #include "test_tmp.h"
 #include "whirl/common/statistics.h"
-#include "whirl/learner/detections.h"
-#include "whirl/learner/prior.h"
+#include "whirl/prior/detections.h"
+#include "whirl/prior/prior.h"
+#include "whirl/prior/prior_file.h"
 #include "whirl/sim/human_demo.h"
 #include "whirl/sim/task.h"
 
@@ -35,7 +36,7 @@ Task LoadTask(const std::string& name) {
 struct Recording {
   HumanDemoTruth truth;
   calibration::CameraModel camera;
-  learner::Detections detections;
+  prior::Detections detections;
   std::map<int, cv::Mat> depth;
 };
 
@@ -47,21 +48,21 @@ Recording Record(const Task& task, const SimHumanOptions& options) {
   std::ostringstream lines;
   for (int i = 0; i < demo.num_frames(); ++i) {
     HumanDemoFrame f = demo.Frame(i, /*render_out_of_view=*/false);
-    lines << f.detections_line << '\n';
+    lines << prior::DetectionsJsonLine(f.detections) << '\n';
     if (!f.rgbd.depth_mm.empty()) r.depth[i] = std::move(f.rgbd.depth_mm);
   }
   std::istringstream in(lines.str());
-  r.detections = learner::ParseDetectionsJsonl(in, task.name + " demonstration");
+  r.detections = prior::ParseDetectionsJsonl(in, task.name + " demonstration");
   return r;
 }
 
-learner::HumanPrior Extract(const Recording& r, const learner::PriorOptions& options = {}) {
-  const learner::DepthForFrame depth = [&r](int frame) {
+prior::HumanPrior Extract(const Recording& r, const prior::PriorOptions& options = {}) {
+  const prior::DepthForFrame depth = [&r](int frame) {
     const auto it = r.depth.find(frame);
     if (it == r.depth.end()) throw std::invalid_argument("no depth frame " + std::to_string(frame));
     return it->second;
   };
-  return learner::ExtractHumanPrior(r.detections, depth, r.camera, r.truth.X_BC_written, options);
+  return prior::ExtractHumanPrior(r.detections, depth, r.camera, r.truth.X_BC_written, options);
 }
 
 // The gripper's closing direction in B at Ψ's yaw, pitch and roll (design.md; docs/prior.md:
@@ -106,7 +107,7 @@ struct Errors {
   double k_dot_c;  // |knuckle line . closing axis|
 };
 
-Errors Compare(const learner::HumanPrior& prior, const HumanDemoTruth& t, const std::string& what) {
+Errors Compare(const prior::HumanPrior& prior, const HumanDemoTruth& t, const std::string& what) {
   const Errors e{(prior.h_interaction_B - t.h_interaction_B).norm(),
                  (prior.h_mid_B - t.h_mid_B).norm(),
                  (prior.h_end_B - t.h_end_B).norm(),
@@ -159,7 +160,7 @@ TEST(SimHumanPrior, WithoutDetectorMistakesTheGeometryBoundsTheWaypoints) {
   for (const char* name : kTasks) {
     SCOPED_TRACE(name);
     const Recording& r = Recorded(name, 1, false);
-    const learner::HumanPrior prior = Extract(r);
+    const prior::HumanPrior prior = Extract(r);
     const Errors e = Compare(prior, r.truth, std::string(name) + " seed 1, no mistakes:");
     EXPECT_LT(e.interaction_m, kInteractionBoundM);
     EXPECT_LT(e.mid_m, kPullBoundM);
@@ -172,7 +173,7 @@ TEST(SimHumanPrior, WithoutDetectorMistakesTheGeometryBoundsTheWaypoints) {
     EXPECT_LT(e.k_dot_c, kRollBound);
     EXPECT_TRUE(prior.grasp);
     EXPECT_TRUE(prior.roll_from_wrist);
-    EXPECT_EQ(learner::HandSideName(prior.hand), r.truth.hand);
+    EXPECT_EQ(prior::HandSideName(prior.hand), r.truth.hand);
   }
 }
 
@@ -188,7 +189,7 @@ TEST(SimHumanPrior, WithTheDetectorsMistakesTheMediansStayBounded) {
     for (std::uint64_t seed : {1, 2}) {
       SCOPED_TRACE(std::string(name) + " seed " + std::to_string(seed));
       const Recording& r = Recorded(name, seed, true);
-      const learner::HumanPrior prior = Extract(r);
+      const prior::HumanPrior prior = Extract(r);
       const Errors e =
           Compare(prior, r.truth, std::string(name) + " seed " + std::to_string(seed) + ":");
       interaction.push_back(e.interaction_m);
@@ -223,12 +224,12 @@ TEST(SimHumanPrior, InteractionBiasIsTheHandDepthOffset) {
   for (const char* name : kTasks) {
     SCOPED_TRACE(name);
     const Recording& r = Recorded(name, 1, false);
-    learner::PriorOptions back_of_hand;
+    prior::PriorOptions back_of_hand;
     back_of_hand.hand_depth_offset_m = 0.02;
     const double e_default = (Extract(r).h_interaction_B - r.truth.h_interaction_B).norm();
     const double e_back = (Extract(r, back_of_hand).h_interaction_B - r.truth.h_interaction_B).norm();
     std::printf("%-12s w_interaction: %.1f mm with hand_depth_offset_m 0.02, %.1f mm with the default %.3f\n",
-                name, 1e3 * e_back, 1e3 * e_default, learner::PriorOptions{}.hand_depth_offset_m);
+                name, 1e3 * e_back, 1e3 * e_default, prior::PriorOptions{}.hand_depth_offset_m);
     EXPECT_LT(e_default, 0.03);
     EXPECT_LT(e_default, e_back - 0.005);
   }
@@ -250,9 +251,9 @@ TEST(SimHumanPrior, FilesGiveThePriorOfTheRecording) {
   const std::filesystem::path dir = whirl::testing::UniqueTempPath("sim_human_prior");
   std::filesystem::remove_all(dir);
   const HumanDemoTruth truth = WriteSimHumanDemo(task, options, dir);
-  const learner::HumanPrior from_files = learner::ExtractHumanPriorFromFiles(
+  const prior::HumanPrior from_files = prior::ExtractHumanPriorFromFiles(
       dir / "detections.jsonl", dir / "depth", dir / "camera.yaml", dir / "calibration.yaml");
-  const learner::HumanPrior in_memory = Extract(Record(task, options));
+  const prior::HumanPrior in_memory = Extract(Record(task, options));
   for (int k = 0; k < twin::kPsiSize; ++k) {
     // calibration.yaml holds X_BC to the digits it writes: nanometres here.
     EXPECT_NEAR(from_files.psi.v[k], in_memory.psi.v[k], 1e-6) << k;

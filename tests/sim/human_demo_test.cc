@@ -238,7 +238,7 @@ TEST(SimHuman, SameSeedSameFramesOtherSeedOtherDemonstration) {
   const SimulatedHumanDemo a(task, o), b(task, o);
   const int i = (a.truth().frame_interaction + a.truth().frame_end) / 2;
   const HumanDemoFrame fa = a.Frame(i), fb = b.Frame(i);
-  EXPECT_EQ(fa.detections_line, fb.detections_line);
+  EXPECT_EQ(prior::DetectionsJsonLine(fa.detections), prior::DetectionsJsonLine(fb.detections));
   EXPECT_EQ(cv::countNonZero(fa.rgbd.depth_mm != fb.rgbd.depth_mm), 0);
   EXPECT_EQ(cv::norm(fa.rgbd.colour_bgr, fb.rgbd.colour_bgr, cv::NORM_INF), 0.0);
   // The depth noise is drawn per frame: the next frame's noise differs where nothing moved.
@@ -249,7 +249,7 @@ TEST(SimHuman, SameSeedSameFramesOtherSeedOtherDemonstration) {
   EXPECT_GT((c.truth().h_interaction_B - a.truth().h_interaction_B).norm() +
                 std::abs(c.truth().t_interaction_s - a.truth().t_interaction_s),
             1e-3);
-  EXPECT_NE(c.Frame(i).detections_line, fa.detections_line);
+  EXPECT_NE(prior::DetectionsJsonLine(c.Frame(i).detections), prior::DetectionsJsonLine(fa.detections));
 }
 
 // Frame(i, false) skips frames without a hand in view, and gives the detections the rendered
@@ -261,12 +261,12 @@ TEST(SimHuman, SkippingFramesWithoutHandsChangesNoDetection) {
   for (int i = 0; i < demo.num_frames(); ++i) {
     const HumanDemoFrame quick = demo.Frame(i, false);
     const HumanDemoFrame full = demo.Frame(i, true);
-    ASSERT_EQ(quick.detections_line, full.detections_line) << i;
+    ASSERT_EQ(prior::DetectionsJsonLine(quick.detections), prior::DetectionsJsonLine(full.detections)) << i;
     EXPECT_EQ(quick.frame, i);
     EXPECT_DOUBLE_EQ(quick.t_s, i / 30.0);
     if (quick.rgbd.depth_mm.empty()) {
       ++skipped;
-      EXPECT_TRUE(Parse(quick.detections_line)["hands"].empty()) << i;
+      EXPECT_TRUE(Parse(prior::DetectionsJsonLine(quick.detections))["hands"].empty()) << i;
       // Skipped only when no pixel of either hand (or forearm) is in the image.
       EXPECT_EQ(CountLabel(full.rgbd.label, kLabelHand), 0) << i;
       EXPECT_EQ(CountLabel(full.rgbd.label, kLabelOtherHand), 0) << i;
@@ -289,7 +289,7 @@ TEST(SimHuman, TheHandIsSeenHoldingTheHandle) {
     EXPECT_GT(CountLabel(f.rgbd.label, kLabelHand), 1000) << i;
     EXPECT_GT(CountLabel(f.rgbd.label, kLabelObject), 1000) << i;
     const Eigen::Vector2d g = GraspPixel(demo, i);
-    const nlohmann::json j = Parse(f.detections_line);
+    const nlohmann::json j = Parse(prior::DetectionsJsonLine(f.detections));
     EXPECT_EQ(j["frame"].get<int>(), i);
     for (const auto& h : j["hands"]) {
       if (h["side"] != "R") continue;
@@ -331,7 +331,7 @@ TEST(SimHuman, DetectorNoiseHasTheStatisticsOfItsOptions) {
                        (t.p_BG[i] - HandlePosition_B(task, t.object_q[i])).norm() > 0.3;
       if (!sure_contact && !(far && i % 3 == 0)) continue;
       const HumanDemoFrame f = demo.Frame(i);
-      const nlohmann::json hands = Parse(f.detections_line)["hands"];
+      const nlohmann::json hands = Parse(prior::DetectionsJsonLine(f.detections))["hands"];
       ASSERT_LE(hands.size(), 1u);
       if (far) {
         for (const auto& h : hands) {
@@ -351,7 +351,7 @@ TEST(SimHuman, DetectorNoiseHasTheStatisticsOfItsOptions) {
       wrong_side += h["side"] != "R";
       // The box's edges against the exact box (the same demonstration without box noise: the
       // same draws, so the same frames are detected): N(0, 5 % of the box's size) each.
-      const auto exact = Parse(exact_demo.Frame(i).detections_line)["hands"];
+      const auto exact = Parse(prior::DetectionsJsonLine(exact_demo.Frame(i).detections))["hands"];
       ASSERT_EQ(exact.size(), 1u) << i;
       const auto& e = exact[0]["bbox"];
       const double w = e[2].get<double>() - e[0].get<double>(),
@@ -386,7 +386,7 @@ TEST(SimHuman, LeftHandIsReportedL) {
   EXPECT_EQ(t.hand, "L");
   int left_in_contact = 0;
   for (int i = t.frame_interaction + 3; i <= t.frame_end; i += 5) {
-    const nlohmann::json j = Parse(demo.Frame(i).detections_line);
+    const nlohmann::json j = Parse(prior::DetectionsJsonLine(demo.Frame(i).detections));
     for (const auto& h : j["hands"]) {
       if (h["state"] == 3 || h["state"] == 4) {
         EXPECT_EQ(h["side"], "L") << i;
@@ -444,7 +444,7 @@ TEST(SimHuman, WritesEveryFile) {
   std::string line;
   int n = 0;
   while (std::getline(lines, line)) {
-    EXPECT_EQ(line, demo.Frame(n, false).detections_line) << n;
+    EXPECT_EQ(line, prior::DetectionsJsonLine(demo.Frame(n, false).detections)) << n;
     ++n;
   }
   EXPECT_EQ(n, 140);
@@ -539,8 +539,8 @@ TEST(SimHuman, TheHandAtTheHandleIsSeenPastTheBody) {
     double shift_sum = 0.0;
     for (int i = t.frame_interaction; i <= t.frame_end; i += 2) {
       ++frames;
-      const auto hands_with = Parse(demo.Frame(i, false).detections_line)["hands"];
-      const auto hands_without = Parse(bare.Frame(i, false).detections_line)["hands"];
+      const auto hands_with = Parse(prior::DetectionsJsonLine(demo.Frame(i, false).detections))["hands"];
+      const auto hands_without = Parse(prior::DetectionsJsonLine(bare.Frame(i, false).detections))["hands"];
       found_with += !hands_with.empty();
       found_without += !hands_without.empty();
       if (!hands_with.empty() && !hands_without.empty()) {

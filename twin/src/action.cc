@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace whirl::twin {
 
 Psi Psi::FromVector(const std::vector<double>& numbers, const std::string& where) {
@@ -21,13 +23,34 @@ Psi Psi::FromVector(const std::vector<double>& numbers, const std::string& where
   return psi;
 }
 
+Psi Psi::FromJson(const nlohmann::json& list, const std::string& where) {
+  if (!list.is_array()) {
+    throw std::invalid_argument(where + ": psi must be a list of " + std::to_string(kPsiSize) +
+                                " numbers");
+  }
+  std::vector<double> numbers;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (!list[i].is_number()) {
+      throw std::invalid_argument(where + ": psi[" + std::to_string(i) + "] is not a number");
+    }
+    numbers.push_back(list[i].get<double>());
+  }
+  return FromVector(numbers, where);
+}
+
+Psi Psi::PlusScaled(const PsiArray& residual, const PsiArray& scale) const {
+  Psi out = *this;
+  for (int i = 0; i < kPsiSize; ++i) out.v[i] += residual[i] * scale[i];
+  return out;
+}
+
 Psi Psi::operator+(const Psi& delta) const {
   Psi out;
   for (int i = 0; i < kPsiSize; ++i) out.v[i] = v[i] + delta.v[i];
   return out;
 }
 
-std::array<double, kPsiSize> DefaultPsiScale() {
+PsiArray DefaultPsiScale() {
   return {0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.3, 0.3, 0.3, 0.5};
 }
 

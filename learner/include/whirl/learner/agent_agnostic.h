@@ -13,15 +13,15 @@
 
 #include "whirl/calibration/camera_model.h"
 #include "whirl/common/pose.h"
-#include "whirl/learner/detections.h"
 #include "whirl/learner/video_encoder.h"
+#include "whirl/prior/detections.h"
 #include "whirl/twin/robot_model.h"
 
 namespace whirl::learner {
 
 /// The human's mask in one frame: each detected hand's box (score >= min_score) grown by
 /// `grow` of its size on each side (the forearm leaves the box) and dilated by `dilate_px`.
-cv::Mat HumanMask(const DetectionFrame& frame, cv::Size size, double min_score = 0.5,
+cv::Mat HumanMask(const prior::DetectionFrame& frame, cv::Size size, double min_score = 0.5,
                   double grow = 0.5, int dilate_px = 3);
 
 /// The human's mask from a person segmentation (CV_8UC1, non-zero on the person, any size; the

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "whirl/twin/action.h"
+
 namespace whirl::learner {
 
 /// One sample: where it came from, what the screen said, what happened. Numbers are written in the
@@ -27,8 +29,8 @@ struct SampleRecord {
   int attempt = 0;
   /// "gaussian" (iteration 0), "pi", "pi_exp", "bc" or "prior".
   std::string policy;
-  std::array<double, 13> delta_psi{};  // scaled units (WhirlConfig::psi_scale)
-  std::array<double, 13> psi{};        // the executed (or rejected) Ψ, design.md units
+  twin::PsiArray delta_psi{};  // ΔΨ in scaled units (WhirlConfig::psi_scale)
+  twin::Psi psi;               // the executed (or rejected) Ψ = prior + ΔΨ · psi_scale
   /// The screen: "ok" or its reason code, with step, link and detail.
   std::string verdict = "ok";
   int verdict_step = -1;

@@ -59,9 +59,8 @@ struct WhirlConfig {
   /// the prior itself (24 / 31 / 15 % at 0.2), and the test instances less (docs/learner.md,
   /// "Choosing σ").
   double sigma = 0.2;
-  /// design.md's scaled units per index of Ψ: 0.05 m, 0.3 rad, 0.5.
-  std::array<double, 13> psi_scale = {0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05,
-                                      0.05, 0.05, 0.3,  0.3,  0.3,  0.5};
+  /// The scaled units per index of Ψ (docs/notation.md): 0.05 m, 0.3 rad, 0.5.
+  twin::PsiArray psi_scale = twin::DefaultPsiScale();
   /// Draws per sample: a sample the screen rejects is replaced until one passes or this many
   /// were drawn (then the sample is recorded as not executed).
   int max_attempts = 10;
@@ -99,7 +98,7 @@ struct WhirlTask {
   /// A test instance: sampled and executed each iteration (WhirlConfig::test_samples) to measure
   /// how the policy generalises, never fitted to.
   bool evaluate_only = false;
-  /// Ψ_k, from the human video (learner/prior.h).
+  /// Ψ_k, from the human video (prior/prior.h).
   twin::Psi prior;
   /// V_k: the demonstration's frames as they go into Φ — agent-agnostic (MakeHumanVideo) unless
   /// the config says otherwise — at the robot's frames' size.
@@ -125,7 +124,7 @@ struct WhirlTask {
 /// scaled) and, where given, the person segmentation's masks (PersonMask; same frame indices,
 /// any size; an empty Mat or a missing entry: the boxes alone).
 std::vector<cv::Mat> MakeHumanVideo(const std::vector<cv::Mat>& frames,
-                                    const std::vector<DetectionFrame>& detections,
+                                    const std::vector<prior::DetectionFrame>& detections,
                                     cv::Size size, bool agent_agnostic,
                                     const std::vector<cv::Mat>& person_masks = {});
 
@@ -157,6 +156,18 @@ class Whirl {
   Eigen::VectorXf Condition(const std::vector<cv::Mat>& human_video) const;
 
  private:
+  struct Executed;
+  // Screens the record's Ψ and, when it passes, executes it on the task's robot and scores its
+  // video: fills r's verdict, cost, change and outcome.
+  void ScreenAndExecute(const WhirlTask& task, const std::vector<cv::Mat>& human,
+                        std::uint64_t augment_seed, std::uint64_t seed, SampleRecord& r) const;
+  // The policies of iteration `it`'s checkpoint, when the store holds one (a resumed run).
+  bool LoadCheckpoint(int it);
+  // Fits π and π_exp (or behaviour cloning's regressor) to the iteration's executed samples and
+  // writes the checkpoint.
+  void FitIteration(int it, const std::vector<std::vector<Executed>>& executed,
+                    const std::vector<Eigen::VectorXf>& condition);
+
   const WhirlConfig& config_;
   const VideoEncoder& encoder_;
   ExperimentStore& store_;

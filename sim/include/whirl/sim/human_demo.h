@@ -27,6 +27,7 @@
 
 #include <Eigen/Core>
 
+#include "whirl/prior/detections.h"
 #include "whirl/sim/kitchen_view.h"
 #include "whirl/sim/rgbd_camera.h"
 #include "whirl/sim/task.h"
@@ -151,8 +152,9 @@ struct HumanDemoFrame {
   double t_s = 0.0;
   /// Empty (no images) when Frame was asked not to render a frame without the hand in view.
   RgbdFrame rgbd;
-  /// The detections.jsonl line for this frame (one JSON object, no newline).
-  std::string detections_line;
+  /// The simulated detector's output for this frame (its detections.jsonl line:
+  /// prior::DetectionsJsonLine); `line` is the frame's line in the demonstration's file.
+  prior::DetectionFrame detections;
   /// The simulated segmentation's person mask (CV_8UC1, 255 on the person), empty when the
   /// frame is not rendered or the segmenter is off.
   cv::Mat person_mask;

@@ -9,7 +9,8 @@
 #include <optional>
 #include <string>
 
-#include "whirl/learner/prior.h"
+#include "whirl/prior/prior.h"
+#include "whirl/prior/reach.h"
 #include "whirl/sim/execution_error.h"
 #include "whirl/sim/human_demo.h"
 #include "whirl/sim/physics.h"
@@ -22,7 +23,7 @@ namespace whirl::sim {
 
 struct PriorTrialOptions {
   SimHumanOptions human;
-  learner::PriorOptions prior;
+  prior::PriorOptions prior;
   /// Scene, trajectory and screen of the dry-run (defaults: assets/config/screen.yaml).
   twin::DryRunConfig dry_run;
   PhysicsOptions physics;
@@ -32,7 +33,7 @@ struct PriorTrialOptions {
   bool screen = true;
   /// Keep Ψ within the robot's reach (KeepWithinReach) before screening, as `whirl prior` does.
   bool keep_within_reach = true;
-  learner::ReachOptions reach;
+  prior::ReachOptions reach;
 };
 
 struct PriorTrial {
@@ -41,7 +42,7 @@ struct PriorTrial {
   /// False when the prior could not be extracted (`prior_error` says why: e.g. no contact).
   bool prior_ok = false;
   std::string prior_error;
-  learner::HumanPrior prior;
+  prior::HumanPrior prior;
   HumanDemoTruth truth;
   /// |w - h| per waypoint against the truth (m), and the contact frames' errors (frames).
   double error_interaction_m = NAN;

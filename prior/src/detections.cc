@@ -1,4 +1,4 @@
-#include "whirl/learner/detections.h"
+#include "whirl/prior/detections.h"
 #include "whirl/common/file_io.h"
 #include "whirl/common/json_lines.h"
 
@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace whirl::learner {
+namespace whirl::prior {
 namespace {
 
 using nlohmann::json;
@@ -184,30 +184,32 @@ Detections ParseDetectionsJsonl(std::istream& in, const std::filesystem::path& p
   return d;
 }
 
+std::string DetectionsJsonLine(const DetectionFrame& f) {
+  nlohmann::ordered_json j;
+  j["frame"] = f.frame;
+  j["t"] = f.t_s;
+  j["hands"] = nlohmann::ordered_json::array();
+  for (const HandDetection& h : f.hands) {
+    nlohmann::ordered_json o;
+    o["bbox"] = Array(h.bbox_px.data(), 4);
+    o["score"] = h.score;
+    o["state"] = static_cast<int>(h.state);
+    o["side"] = HandSideName(h.side);
+    o["offset"] = Array(h.offset.data(), 3);
+    if (h.wrist_axis_angle_C) o["wrist_axis_angle"] = Array(h.wrist_axis_angle_C->data(), 3);
+    j["hands"].push_back(o);
+  }
+  j["objects"] = nlohmann::ordered_json::array();
+  for (const ObjectDetection& ob : f.objects) {
+    j["objects"].push_back({{"bbox", Array(ob.bbox_px.data(), 4)}, {"score", ob.score}});
+  }
+  return j.dump();
+}
+
 void SaveDetectionsJsonl(const Detections& detections, const std::filesystem::path& path) {
   std::string text;
-  for (const DetectionFrame& f : detections.frames) {
-    nlohmann::ordered_json j;
-    j["frame"] = f.frame;
-    j["t"] = f.t_s;
-    j["hands"] = nlohmann::ordered_json::array();
-    for (const HandDetection& h : f.hands) {
-      nlohmann::ordered_json o;
-      o["bbox"] = Array(h.bbox_px.data(), 4);
-      o["score"] = h.score;
-      o["state"] = static_cast<int>(h.state);
-      o["side"] = HandSideName(h.side);
-      o["offset"] = Array(h.offset.data(), 3);
-      if (h.wrist_axis_angle_C) o["wrist_axis_angle"] = Array(h.wrist_axis_angle_C->data(), 3);
-      j["hands"].push_back(o);
-    }
-    j["objects"] = nlohmann::ordered_json::array();
-    for (const ObjectDetection& ob : f.objects) {
-      j["objects"].push_back({{"bbox", Array(ob.bbox_px.data(), 4)}, {"score", ob.score}});
-    }
-    text += j.dump() + "\n";
-  }
+  for (const DetectionFrame& f : detections.frames) text += DetectionsJsonLine(f) + "\n";
   WriteTextFileAtomically(path, text);
 }
 
-}  // namespace whirl::learner
+}  // namespace whirl::prior

@@ -1,4 +1,5 @@
-#include "whirl/learner/prior.h"
+#include "whirl/prior/prior.h"
+#include "whirl/prior/prior_file.h"
 
 #include <cmath>
 #include <cstdio>
@@ -15,7 +16,7 @@
 #include "whirl/calibration/camera_to_base.h"
 #include "whirl/calibration/depth_lifting.h"
 
-namespace whirl::learner {
+namespace whirl::prior {
 namespace {
 
 namespace fs = std::filesystem;
@@ -671,4 +672,4 @@ TEST_F(PriorYamlTest, MissingFileAndInvalidYaml) {
 }
 
 }  // namespace
-}  // namespace whirl::learner
+}  // namespace whirl::prior

@@ -4,7 +4,8 @@
 /// depth frames, where and when the hand touched the object (t_interaction, t_end), the hand's
 /// 3-D waypoints h_interaction, h_mid, h_end in the robot base frame B, and f_map's Stretch
 /// heuristics for the wrist orientation and the gripper, packed into the 13-number action Ψ
-/// (design.md). Every heuristic and its reasoning: docs/prior.md.
+/// (docs/notation.md). Every heuristic and its reasoning: docs/prior.md. The file of a prior
+/// (prior.yaml): prior_file.h; the robot's reach: reach.h.
 
 #include <array>
 #include <cmath>
@@ -19,22 +20,10 @@
 
 #include "whirl/calibration/camera_model.h"
 #include "whirl/common/pose.h"
-#include "whirl/learner/detections.h"
+#include "whirl/prior/detections.h"
 #include "whirl/twin/action.h"
-#include "whirl/twin/robot_model.h"
-#include "whirl/twin/stretch_ik.h"
 
-namespace whirl::learner {
-
-/// Savitzky-Golay smoothing (Savitzky and Golay 1964) of uniformly sampled values: each output is
-/// the value at its sample of the least-squares polynomial of degree `order` fitted to the
-/// `window` samples centred on it. Near the ends, where a centred window does not fit, the
-/// polynomial fitted to the first (last) `window` samples is evaluated at each end sample
-/// (scipy's savgol_filter mode "interp"), so polynomials of degree <= order are reproduced
-/// exactly everywhere. A series shorter than the window is fitted as a whole, with the degree
-/// lowered to size - 1 when needed. Throws std::invalid_argument unless `window` is odd and
-/// positive and 0 <= order < window, or when a value is not finite.
-std::vector<double> SavitzkyGolaySmooth(const std::vector<double>& values, int window, int order);
+namespace whirl::prior {
 
 enum class HandChoice { kAuto, kLeft, kRight };
 
@@ -251,54 +240,4 @@ HumanPrior ExtractHumanPrior(const Detections& detections, const DepthForFrame& 
                              const calibration::CameraModel& camera, const Pose& X_BC,
                              const PriorOptions& options = {});
 
-/// `dir`/%06d.png: how depth (and colour) frames of a video are named by frame index.
-std::filesystem::path FramePath(const std::filesystem::path& dir, int frame);
-
-/// ExtractHumanPrior on files: detections.jsonl, a folder of 16-bit depth PNGs (mm, aligned to
-/// the colour camera) named by FramePath, the colour camera's camera.yaml and calibration.yaml
-/// (X_BC; its image size must match camera.yaml). A missing or unreadable depth frame is an
-/// error naming the PNG and the detections line that needs it.
-HumanPrior ExtractHumanPriorFromFiles(const std::filesystem::path& detections_jsonl,
-                                      const std::filesystem::path& depth_dir,
-                                      const std::filesystem::path& camera_yaml,
-                                      const std::filesystem::path& calibration_yaml,
-                                      const PriorOptions& options = {});
-
-/// prior.yaml: `psi` (13 numbers, what the learner reads) and its named parts `w_interaction`,
-/// `w_mid`, `w_end` (m, B), `yaw_pitch_roll` (rad), `gripper` (0 or 1), and `t_interaction`,
-/// `t_end` (s), `frame_interaction`, `frame_end`, `hand` ("L"/"R"). Written through a temporary
-/// and a rename; throws std::runtime_error when it cannot be written.
-void SavePriorYaml(const HumanPrior& prior, const std::filesystem::path& path);
-
-/// Ψ from prior.yaml's `psi`. The named parts, where present, must agree with it (within 1e-9),
-/// so that an edit to one of them is not silently ignored. Throws std::invalid_argument naming the
-/// file and the field.
-twin::Psi LoadPriorPsi(const std::filesystem::path& path);
-
-/// f_map's reach (docs/prior.md, "Reach"): how far inside its joint limits the robot must stay.
-struct ReachOptions {
-  /// Kept from each end of every limited prismatic joint (m) and revolute joint (rad).
-  double margin_m = 0.02;
-  double margin_rad = 0.05;
-  /// Room kept behind w_end to back the gripper off the handle along its pointing direction before
-  /// the return to the start posture moves the base (design.md's retract is 10 cm, shortened at
-  /// the joints' limits): the fingertips reach 3.4 cm past the grasp centre, a bar is up to 2.4 cm
-  /// thick, and 1 cm clears it.
-  double retract_clearance_m = 0.07;
-};
-
-/// The robot follows the human's hand only as far as its joints allow, as stretch_body's soft
-/// limits stop a real Stretch: when the hand's track, from t_interaction to t_end, leaves the
-/// joint ranges (less the margins) at Ψ's gripper orientation, or leaves no room to retract
-/// `retract_clearance_m` from it, Ψ's w_end becomes the track's last
-/// point before it does and w_mid the point half way along the track's arc up to there
-/// (prior.reach says so; h_mid_B and h_end_B keep the human's). Along a straight line at a fixed
-/// orientation the Stretch's joints move linearly, so a segment between two reachable points is
-/// reachable. Ψ is left as it is when the whole track is reachable, and when w_interaction or the
-/// track's first point after it is not (the screen then rejects Ψ with its reason). `q_start`
-/// gives the joints the IK holds (the base rotation). Throws std::invalid_argument for negative
-/// margins.
-void KeepWithinReach(HumanPrior& prior, const twin::RobotModel& robot, const twin::StretchIk& ik,
-                     const Eigen::VectorXd& q_start, const ReachOptions& options = {});
-
-}  // namespace whirl::learner
+}  // namespace whirl::prior

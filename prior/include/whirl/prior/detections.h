@@ -20,7 +20,7 @@
 
 #include <Eigen/Core>
 
-namespace whirl::learner {
+namespace whirl::prior {
 
 /// 100DOH's contact state of a hand (the `state` field).
 enum class ContactState : int {
@@ -95,8 +95,12 @@ Detections LoadDetectionsJsonl(const std::filesystem::path& path);
 /// The same from a stream (lines as in the file); `source` names it in messages.
 Detections ParseDetectionsJsonl(std::istream& in, const std::filesystem::path& source);
 
+/// One frame as its detections.jsonl line (one JSON object, no newline), as SaveDetectionsJsonl
+/// writes it.
+std::string DetectionsJsonLine(const DetectionFrame& frame);
+
 /// Writes detections in the same format (one line per frame; a temporary and a rename, so a crash
 /// never leaves half a file). Throws std::runtime_error when the file cannot be written.
 void SaveDetectionsJsonl(const Detections& detections, const std::filesystem::path& path);
 
-}  // namespace whirl::learner
+}  // namespace whirl::prior

@@ -1,4 +1,4 @@
-#include "whirl/learner/detections.h"
+#include "whirl/prior/detections.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -8,7 +8,7 @@
 
 #include "test_tmp.h"
 
-namespace whirl::learner {
+namespace whirl::prior {
 namespace {
 
 namespace fs = std::filesystem;
@@ -234,4 +234,4 @@ INSTANTIATE_TEST_SUITE_P(
         BadField{R"({"frame": 1, "t": 0.1, "hands": [], "objects": 3})", "'objects'"}));
 
 }  // namespace
-}  // namespace whirl::learner
+}  // namespace whirl::prior

@@ -1,3 +1,5 @@
+#include "whirl/prior/savitzky_golay.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -6,9 +8,7 @@
 
 #include <Eigen/Dense>
 
-#include "whirl/learner/prior.h"
-
-namespace whirl::learner {
+namespace whirl::prior {
 
 std::vector<double> SavitzkyGolaySmooth(const std::vector<double>& values, int window, int order) {
   if (window < 1 || window % 2 == 0) {
@@ -54,4 +54,4 @@ std::vector<double> SavitzkyGolaySmooth(const std::vector<double>& values, int w
   return out;
 }
 
-}  // namespace whirl::learner
+}  // namespace whirl::prior

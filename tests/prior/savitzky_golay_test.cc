@@ -3,9 +3,10 @@
 
 #include <gtest/gtest.h>
 
-#include "whirl/learner/prior.h"
+#include "whirl/prior/prior.h"
+#include "whirl/prior/savitzky_golay.h"
 
-namespace whirl::learner {
+namespace whirl::prior {
 namespace {
 
 std::vector<double> Polynomial(int n, const std::vector<double>& coefficients) {
@@ -113,4 +114,4 @@ TEST(SavitzkyGolayTest, RejectsBadArguments) {
 }
 
 }  // namespace
-}  // namespace whirl::learner
+}  // namespace whirl::prior

@@ -5,9 +5,10 @@
 
 #include <gtest/gtest.h>
 
-#include "whirl/learner/prior.h"
+#include "whirl/prior/prior.h"
+#include "whirl/prior/reach.h"
 
-namespace whirl::learner {
+namespace whirl::prior {
 namespace {
 
 namespace fs = std::filesystem;
@@ -127,4 +128,4 @@ TEST_F(ReachTest, NegativeMarginsAreRejected) {
 }
 
 }  // namespace
-}  // namespace whirl::learner
+}  // namespace whirl::prior
