@@ -290,165 +290,168 @@ Eigen::Vector3d ParseTriple(const std::string& text, const char* what) {
   return v;
 }
 
+void AddCalibrateSolve(CLI::App& cal, int* exit_code) {
+  CLI::App* cmd = cal.add_subcommand(
+      "solve", "Estimate X_BC (camera in base) and X_MT (tag on its mount link) from a dataset");
+  auto dataset = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto options = std::make_shared<SolverOptions>();
+  auto detector = std::make_shared<TagDetectorOptions>();
+  auto no_pictures = std::make_shared<bool>(false);
+  auto no_floor = std::make_shared<bool>(false);
+  auto max_mm = std::make_shared<double>(options->max_stddev_m * 1e3);
+  auto max_deg = std::make_shared<double>(options->max_stddev_rad * kDeg);
+  auto truth = std::make_shared<std::string>();
+  auto config = std::make_shared<std::string>();
+  cmd->add_option("--dataset", *dataset, "Dataset folder (camera.yaml, tag.yaml, samples.jsonl)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--out", *out, "Where to write calibration.yaml")->required();
+  cmd->add_flag("--refine-intrinsics", options->refine_intrinsics,
+                "Refine fx, fy, cx, cy and the distortion too");
+  cmd->add_flag("--no-floor", *no_floor, "Ignore the depth frames' floor");
+  cmd->add_flag("--no-pictures", *no_pictures, "Skip the overlay and residual PNGs");
+  cmd->add_option("--outlier-px", options->outlier_frame_rms_px,
+                  "Frames whose corner RMS exceeds this (and 4x the median) are rejected")
+      ->capture_default_str();
+  cmd->add_option("--max-stddev-mm", *max_mm,
+                  "Refuse when any direction is worse determined than this (mm)")
+      ->capture_default_str();
+  cmd->add_option("--max-stddev-deg", *max_deg,
+                  "Refuse when any rotation is worse determined than this (deg)")
+      ->capture_default_str();
+  AddDetectorOptions(cmd, *detector);
+  cmd->add_option("--config", *config,
+                  "Solver options (YAML; assets/config/calibration.yaml lists them); flags "
+                  "given on the command line win")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--ground-truth", *truth,
+                  "ground_truth.yaml of a synthetic dataset: also print the error of X_BC")
+      ->check(CLI::ExistingFile);
+  cmd->callback([=] {
+    SolverOptions o = config->empty() ? *options : LoadSolverOptionsYaml(*config);
+    if (!config->empty()) {
+      // Command-line flags override the file when given.
+      if (cmd->count("--refine-intrinsics")) o.refine_intrinsics = true;
+      if (cmd->count("--outlier-px")) o.outlier_frame_rms_px = options->outlier_frame_rms_px;
+    }
+    if (*no_floor) o.use_floor = false;
+    if (config->empty() || cmd->count("--max-stddev-mm")) o.max_stddev_m = *max_mm / 1e3;
+    if (config->empty() || cmd->count("--max-stddev-deg")) o.max_stddev_rad = *max_deg / kDeg;
+    RunSolve(*dataset, *out, o, *detector, !*no_pictures, *truth);
+    *exit_code = 0;
+  });
+}
+
+void AddCalibrateCheck(CLI::App& cal, int* exit_code) {
+  CLI::App* cmd = cal.add_subcommand(
+      "check", "Re-check a calibration on new frames; exits 1 when the camera has moved");
+  auto calibration = std::make_shared<std::string>();
+  auto dataset = std::make_shared<std::string>();
+  auto max_mm = std::make_shared<double>(5.0);
+  auto max_deg = std::make_shared<double>(0.3);
+  auto detector = std::make_shared<TagDetectorOptions>();
+  cmd->add_option("--calibration", *calibration, "calibration.yaml from `calibrate solve`")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--dataset", *dataset, "New frames (a dataset folder)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--max-translation-mm", *max_mm, "Largest tolerated camera shift")
+      ->capture_default_str();
+  cmd->add_option("--max-rotation-deg", *max_deg, "Largest tolerated camera rotation")
+      ->capture_default_str();
+  AddDetectorOptions(cmd, *detector);
+  cmd->callback([=] { *exit_code = RunCheck(*calibration, *dataset, *max_mm, *max_deg, *detector); });
+}
+
+void AddCalibrateDetect(CLI::App& cal, int* exit_code) {
+  CLI::App* cmd = cal.add_subcommand(
+      "detect", "Detect AprilTags; one JSON line per tag: image, id, corners_px, X_CT");
+  auto camera = std::make_shared<std::string>();
+  auto family = std::make_shared<std::string>("tag36h11");
+  auto size = std::make_shared<double>(0.0);
+  auto detector = std::make_shared<TagDetectorOptions>();
+  auto images = std::make_shared<std::vector<std::string>>();
+  cmd->add_option("--camera", *camera, "camera.yaml (ROS camera_info)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--family", *family, "tag36h11 or tagStandard41h12")->capture_default_str();
+  cmd->add_option("--tag-size", *size, "Edge of the black square (m); gives X_CT");
+  AddDetectorOptions(cmd, *detector);
+  cmd->add_option("images", *images, "Image files")->required();
+  cmd->callback([=] {
+    RunDetect(*camera, *family, *size, *detector, *images);
+    *exit_code = 0;
+  });
+}
+
+void AddCalibrateSynth(CLI::App& cal, int* exit_code) {
+  CLI::App* cmd = cal.add_subcommand(
+      "synth", "Write a synthetic dataset with ground truth (D415-like camera, Stretch-like poses)");
+  auto out = std::make_shared<std::string>();
+  auto o = std::make_shared<SyntheticDatasetOptions>();
+  auto camera_seed = std::make_shared<std::int64_t>(-1);
+  auto seed = std::make_shared<std::int64_t>(0);
+  auto motion = std::make_shared<std::string>("dex");
+  auto no_depth = std::make_shared<bool>(false);
+  auto joint_noise_mm = std::make_shared<double>(0.0);
+  auto shift = std::make_shared<std::string>("0,0,0");
+  auto family = std::make_shared<std::string>("tag36h11");
+  cmd->add_option("--out", *out, "Dataset folder to write")->required();
+  cmd->add_option("--seed", *seed, "Seed of the poses and the noise")
+      ->check(kSeedValidator)->capture_default_str();
+  cmd->add_option("--camera-seed", *camera_seed,
+                  "Seed of the camera placement, intrinsics and tag mount (default: --seed)")
+      ->check(kSeedValidator);
+  cmd->add_option("--noise-px", o->corner_noise_px, "1σ corner noise (px)")->capture_default_str();
+  cmd->add_option("--poses", o->poses, "Number of robot poses")->capture_default_str();
+  cmd->add_option("--motion", *motion,
+                  "dex: lift, arm, base, wrist yaw, pitch, roll; yaw: no wrist pitch or roll")
+      ->check(CLI::IsMember({"dex", "yaw"}))
+      ->capture_default_str();
+  cmd->add_flag("--no-depth", *no_depth, "Write no depth frames");
+  cmd->add_flag("--mount-prior", o->mount_prior, "Write the nominal mount offset as X_MT_prior");
+  cmd->add_option("--joint-noise-mm", *joint_noise_mm,
+                  "1σ error of the robot's reported joints (mm; rad scaled by 0.25 m)")
+      ->capture_default_str();
+  cmd->add_option("--depth-scale-error", o->depth_scale_error_stddev,
+                  "1σ of the depth camera's systematic scale error (0.001 = 0.1 %)")
+      ->capture_default_str();
+  cmd->add_option("--shift-camera-mm", *shift, "Move the camera by dx,dy,dz in B (mm)")
+      ->capture_default_str();
+  cmd->add_option("--family", *family, "tag36h11 or tagStandard41h12")->capture_default_str();
+  cmd->add_option("--tag-size", o->tag_size_m, "Edge of the black square (m)")->capture_default_str();
+  cmd->callback([=] {
+    SyntheticDatasetOptions opt = *o;
+    if (*seed < 0) throw std::invalid_argument("--seed must be >= 0");
+    opt.seed = static_cast<std::uint64_t>(*seed);
+    opt.camera_seed = *camera_seed >= 0 ? static_cast<std::uint64_t>(*camera_seed) : opt.seed;
+    opt.motion = *motion == "dex" ? SyntheticMotion::kDexWrist : SyntheticMotion::kYawOnly;
+    opt.depth = !*no_depth;
+    opt.joint_noise_m = *joint_noise_mm / 1e3;
+    opt.camera_shift_m = ParseTriple(*shift, "--shift-camera-mm") / 1e3;
+    opt.family = ParseTagFamily(*family);
+    std::fprintf(stderr, "rendering %d frames...\n", opt.poses);
+    const SyntheticDataset ds = GenerateSyntheticDataset(opt);
+    WriteSyntheticDataset(ds, *out);
+    PrintPose("true X_BC", ds.X_BC);
+    std::printf("wrote %zu frames to %s (ground truth in ground_truth.yaml)\n", ds.frames.size(),
+                out->c_str());
+    *exit_code = 0;
+  });
+}
+
 }  // namespace
 
 void AddCalibrateCommand(CLI::App& app, int* exit_code) {
   CLI::App* cal = app.add_subcommand(
       "calibrate", "Calibrate the external RGB-D camera to the robot base (AprilTag on the gripper)");
   cal->require_subcommand(1);
-
-  // ---- solve ----
-  {
-    CLI::App* cmd = cal->add_subcommand(
-        "solve", "Estimate X_BC (camera in base) and X_MT (tag on its mount link) from a dataset");
-    auto dataset = std::make_shared<std::string>();
-    auto out = std::make_shared<std::string>();
-    auto options = std::make_shared<SolverOptions>();
-    auto detector = std::make_shared<TagDetectorOptions>();
-    auto no_pictures = std::make_shared<bool>(false);
-    auto no_floor = std::make_shared<bool>(false);
-    auto max_mm = std::make_shared<double>(options->max_stddev_m * 1e3);
-    auto max_deg = std::make_shared<double>(options->max_stddev_rad * kDeg);
-    auto truth = std::make_shared<std::string>();
-    auto config = std::make_shared<std::string>();
-    cmd->add_option("--dataset", *dataset, "Dataset folder (camera.yaml, tag.yaml, samples.jsonl)")
-        ->required()
-        ->check(CLI::ExistingDirectory);
-    cmd->add_option("--out", *out, "Where to write calibration.yaml")->required();
-    cmd->add_flag("--refine-intrinsics", options->refine_intrinsics,
-                  "Refine fx, fy, cx, cy and the distortion too");
-    cmd->add_flag("--no-floor", *no_floor, "Ignore the depth frames' floor");
-    cmd->add_flag("--no-pictures", *no_pictures, "Skip the overlay and residual PNGs");
-    cmd->add_option("--outlier-px", options->outlier_frame_rms_px,
-                    "Frames whose corner RMS exceeds this (and 4x the median) are rejected")
-        ->capture_default_str();
-    cmd->add_option("--max-stddev-mm", *max_mm,
-                    "Refuse when any direction is worse determined than this (mm)")
-        ->capture_default_str();
-    cmd->add_option("--max-stddev-deg", *max_deg,
-                    "Refuse when any rotation is worse determined than this (deg)")
-        ->capture_default_str();
-    AddDetectorOptions(cmd, *detector);
-    cmd->add_option("--config", *config,
-                    "Solver options (YAML; assets/config/calibration.yaml lists them); flags "
-                    "given on the command line win")
-        ->check(CLI::ExistingFile);
-    cmd->add_option("--ground-truth", *truth,
-                    "ground_truth.yaml of a synthetic dataset: also print the error of X_BC")
-        ->check(CLI::ExistingFile);
-    cmd->callback([=] {
-      SolverOptions o = config->empty() ? *options : LoadSolverOptionsYaml(*config);
-      if (!config->empty()) {
-        // Command-line flags override the file when given.
-        if (cmd->count("--refine-intrinsics")) o.refine_intrinsics = true;
-        if (cmd->count("--outlier-px")) o.outlier_frame_rms_px = options->outlier_frame_rms_px;
-      }
-      if (*no_floor) o.use_floor = false;
-      if (config->empty() || cmd->count("--max-stddev-mm")) o.max_stddev_m = *max_mm / 1e3;
-      if (config->empty() || cmd->count("--max-stddev-deg")) o.max_stddev_rad = *max_deg / kDeg;
-      RunSolve(*dataset, *out, o, *detector, !*no_pictures, *truth);
-      *exit_code = 0;
-    });
-  }
-  // ---- check ----
-  {
-    CLI::App* cmd = cal->add_subcommand(
-        "check", "Re-check a calibration on new frames; exits 1 when the camera has moved");
-    auto calibration = std::make_shared<std::string>();
-    auto dataset = std::make_shared<std::string>();
-    auto max_mm = std::make_shared<double>(5.0);
-    auto max_deg = std::make_shared<double>(0.3);
-    auto detector = std::make_shared<TagDetectorOptions>();
-    cmd->add_option("--calibration", *calibration, "calibration.yaml from `calibrate solve`")
-        ->required()
-        ->check(CLI::ExistingFile);
-    cmd->add_option("--dataset", *dataset, "New frames (a dataset folder)")
-        ->required()
-        ->check(CLI::ExistingDirectory);
-    cmd->add_option("--max-translation-mm", *max_mm, "Largest tolerated camera shift")
-        ->capture_default_str();
-    cmd->add_option("--max-rotation-deg", *max_deg, "Largest tolerated camera rotation")
-        ->capture_default_str();
-    AddDetectorOptions(cmd, *detector);
-    cmd->callback([=] { *exit_code = RunCheck(*calibration, *dataset, *max_mm, *max_deg, *detector); });
-  }
-  // ---- detect ----
-  {
-    CLI::App* cmd = cal->add_subcommand(
-        "detect", "Detect AprilTags; one JSON line per tag: image, id, corners_px, X_CT");
-    auto camera = std::make_shared<std::string>();
-    auto family = std::make_shared<std::string>("tag36h11");
-    auto size = std::make_shared<double>(0.0);
-    auto detector = std::make_shared<TagDetectorOptions>();
-    auto images = std::make_shared<std::vector<std::string>>();
-    cmd->add_option("--camera", *camera, "camera.yaml (ROS camera_info)")
-        ->required()
-        ->check(CLI::ExistingFile);
-    cmd->add_option("--family", *family, "tag36h11 or tagStandard41h12")->capture_default_str();
-    cmd->add_option("--tag-size", *size, "Edge of the black square (m); gives X_CT");
-    AddDetectorOptions(cmd, *detector);
-    cmd->add_option("images", *images, "Image files")->required();
-    cmd->callback([=] {
-      RunDetect(*camera, *family, *size, *detector, *images);
-      *exit_code = 0;
-    });
-  }
-  // ---- synth ----
-  {
-    CLI::App* cmd = cal->add_subcommand(
-        "synth", "Write a synthetic dataset with ground truth (D415-like camera, Stretch-like poses)");
-    auto out = std::make_shared<std::string>();
-    auto o = std::make_shared<SyntheticDatasetOptions>();
-    auto camera_seed = std::make_shared<std::int64_t>(-1);
-    auto seed = std::make_shared<std::int64_t>(0);
-    auto motion = std::make_shared<std::string>("dex");
-    auto no_depth = std::make_shared<bool>(false);
-    auto joint_noise_mm = std::make_shared<double>(0.0);
-    auto shift = std::make_shared<std::string>("0,0,0");
-    auto family = std::make_shared<std::string>("tag36h11");
-    cmd->add_option("--out", *out, "Dataset folder to write")->required();
-    cmd->add_option("--seed", *seed, "Seed of the poses and the noise")
-        ->check(kSeedValidator)->capture_default_str();
-    cmd->add_option("--camera-seed", *camera_seed,
-                    "Seed of the camera placement, intrinsics and tag mount (default: --seed)")
-        ->check(kSeedValidator);
-    cmd->add_option("--noise-px", o->corner_noise_px, "1σ corner noise (px)")->capture_default_str();
-    cmd->add_option("--poses", o->poses, "Number of robot poses")->capture_default_str();
-    cmd->add_option("--motion", *motion,
-                    "dex: lift, arm, base, wrist yaw, pitch, roll; yaw: no wrist pitch or roll")
-        ->check(CLI::IsMember({"dex", "yaw"}))
-        ->capture_default_str();
-    cmd->add_flag("--no-depth", *no_depth, "Write no depth frames");
-    cmd->add_flag("--mount-prior", o->mount_prior, "Write the nominal mount offset as X_MT_prior");
-    cmd->add_option("--joint-noise-mm", *joint_noise_mm,
-                    "1σ error of the robot's reported joints (mm; rad scaled by 0.25 m)")
-        ->capture_default_str();
-    cmd->add_option("--depth-scale-error", o->depth_scale_error_stddev,
-                    "1σ of the depth camera's systematic scale error (0.001 = 0.1 %)")
-        ->capture_default_str();
-    cmd->add_option("--shift-camera-mm", *shift, "Move the camera by dx,dy,dz in B (mm)")
-        ->capture_default_str();
-    cmd->add_option("--family", *family, "tag36h11 or tagStandard41h12")->capture_default_str();
-    cmd->add_option("--tag-size", o->tag_size_m, "Edge of the black square (m)")->capture_default_str();
-    cmd->callback([=] {
-      SyntheticDatasetOptions opt = *o;
-      if (*seed < 0) throw std::invalid_argument("--seed must be >= 0");
-      opt.seed = static_cast<std::uint64_t>(*seed);
-      opt.camera_seed = *camera_seed >= 0 ? static_cast<std::uint64_t>(*camera_seed) : opt.seed;
-      opt.motion = *motion == "dex" ? SyntheticMotion::kDexWrist : SyntheticMotion::kYawOnly;
-      opt.depth = !*no_depth;
-      opt.joint_noise_m = *joint_noise_mm / 1e3;
-      opt.camera_shift_m = ParseTriple(*shift, "--shift-camera-mm") / 1e3;
-      opt.family = ParseTagFamily(*family);
-      std::fprintf(stderr, "rendering %d frames...\n", opt.poses);
-      const SyntheticDataset ds = GenerateSyntheticDataset(opt);
-      WriteSyntheticDataset(ds, *out);
-      PrintPose("true X_BC", ds.X_BC);
-      std::printf("wrote %zu frames to %s (ground truth in ground_truth.yaml)\n", ds.frames.size(),
-                  out->c_str());
-      *exit_code = 0;
-    });
-  }
+  AddCalibrateSolve(*cal, exit_code);
+  AddCalibrateCheck(*cal, exit_code);
+  AddCalibrateDetect(*cal, exit_code);
+  AddCalibrateSynth(*cal, exit_code);
 }
 
 }  // namespace whirl::apps

@@ -24,6 +24,7 @@
 #include "whirl/prior/prior.h"
 #include "whirl/prior/prior_file.h"
 #include "whirl/twin/config.h"
+#include "whirl/twin/dry_run.h"
 #include "whirl/twin/robot_model.h"
 #include "whirl/twin/scene.h"
 #include "whirl/twin/screen.h"
@@ -85,22 +86,6 @@ void PrintTree(const RobotModel& robot, int link, int depth) {
   }
 }
 
-std::vector<Psi> ReadSamples(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument(path.string() + ": file not found");
-  std::vector<Psi> out;
-  ForEachJsonLine(in, path.string(), [&](const nlohmann::json& j, const JsonLine& line) {
-    const std::string& where = line.where;
-    if (!j.is_object() || !j.contains("psi")) {
-      throw std::invalid_argument(where + ": missing field 'psi' (a list of " +
-                                  std::to_string(twin::kPsiSize) + " numbers)");
-    }
-    out.push_back(Psi::FromJson(j["psi"], where + ": field 'psi'"));
-  });
-  if (out.empty()) throw std::invalid_argument(path.string() + ": holds no samples");
-  return out;
-}
-
 std::vector<double> ParseList(const std::string& text, const char* what) {
   std::vector<double> out;
   std::stringstream in(text);
@@ -117,6 +102,204 @@ std::vector<double> ParseList(const std::string& text, const char* what) {
   return out;
 }
 
+struct DryRunArgs {
+  std::string scene_path, urdf, start, samples, prior;
+  int count = 30;
+  std::string sigma = "1";
+  std::uint64_t seed = 0;
+  std::string out, picture, image, calib, config;
+  double clearance = twin::ScreenOptions{}.clearance_m;
+  double contact = twin::ScreenOptions{}.contact_radius_m;
+};
+
+// `clearance_given`, `contact_given`: the flags were on the command line (they override the
+// config's values; without a config they are the defaults).
+void RunDryRun(const DryRunArgs& a, bool clearance_given, bool contact_given) {
+  if (a.samples.empty() && a.prior.empty()) throw std::invalid_argument("dry-run: give --samples or --prior");
+  const RobotModel robot = LoadRobot(a.urdf, {});
+  const Eigen::VectorXd q0 = StartPosture(robot, a.start);
+  const PointCloud cloud = calibration::LoadPointCloud(a.scene_path);
+  twin::DryRunConfig cfg = a.config.empty() ? twin::DryRunConfig{} : twin::LoadDryRunConfigYaml(a.config);
+  if (a.config.empty() || clearance_given) cfg.screen.clearance_m = a.clearance;
+  if (a.config.empty() || contact_given) cfg.screen.contact_radius_m = a.contact;
+  const twin::Scene scene = twin::SceneForDryRun(cloud, a.scene_path, cfg, a.config);
+  const twin::StretchIk ik(robot);
+  const twin::Screen screen(robot, scene, cfg.screen);
+  const std::vector<Psi> psis =
+      !a.samples.empty() ? twin::ReadSamplesJsonl(a.samples)
+                         : twin::ResidualsAround(prior::LoadPriorPsi(a.prior),
+                                                 ParseList(a.sigma, "--sigma"), a.count, a.seed);
+  std::vector<twin::Trajectory> trajectories;
+  std::vector<twin::Verdict> verdicts;
+  Progress progress("screening", static_cast<int>(psis.size()));
+  std::string lines;
+  std::map<std::string, int> by_reason;
+  std::printf("%5s  %-16s %5s  %-28s %s\n", "index", "verdict", "step", "link", "detail");
+  for (size_t i = 0; i < psis.size(); ++i) {
+    trajectories.push_back(twin::MakeTrajectory(robot, ik, q0, psis[i], cfg.trajectory));
+    verdicts.push_back(screen.Check(trajectories.back()));
+    const twin::Verdict& v = verdicts.back();
+    ++by_reason[v.reason];
+    lines += twin::VerdictJsonLine(i, v) + "\n";
+    std::printf("%5zu  %-16s %5d  %-28s %s\n", i, v.reason.c_str(), v.step, v.link.c_str(), v.detail.c_str());
+    progress.Update(static_cast<int>(i + 1));
+  }
+  {
+    const fs::path p(a.out);
+    if (p.has_parent_path()) fs::create_directories(p.parent_path());
+    std::ofstream f(p);
+    if (!f) throw std::runtime_error(a.out + ": cannot write");
+    f << lines;
+  }
+  std::printf("summary: %zu samples:", psis.size());
+  for (const auto& [reason, n] : by_reason) std::printf("  %s %d", reason.c_str(), n);
+  std::printf("\nwrote %s\n", a.out.c_str());
+  if (!a.picture.empty()) {
+    std::optional<DryRunCamera> camera;
+    if (!a.image.empty() || !a.calib.empty()) {
+      if (a.image.empty() || a.calib.empty()) throw std::invalid_argument("--image and --calibration go together");
+      const auto stored = calibration::LoadCalibrationYaml(a.calib);
+      camera = DryRunCamera{cv::imread(a.image, cv::IMREAD_COLOR), stored.camera, stored.X_BC};
+      if (camera->image.empty()) throw std::invalid_argument(a.image + ": cannot read an image");
+    }
+    for (const auto& path : DrawDryRunPictures(robot, q0, scene, trajectories, verdicts, camera, a.picture)) {
+      std::printf("wrote %s\n", path.c_str());
+    }
+  }
+  }
+
+void AddRobotCommand(CLI::App& app, int* exit_code) {
+  CLI::App* cmd = app.add_subcommand("robot", "Print a robot model's kinematic tree and link poses");
+  auto urdf = std::make_shared<std::string>();
+  auto packages = std::make_shared<std::vector<std::string>>();
+  auto joints = std::make_shared<std::string>();
+  auto link = std::make_shared<std::string>();
+  auto picture = std::make_shared<std::string>();
+  cmd->add_option("--urdf", *urdf, "URDF file (default: assets/stretch/stretch.urdf)")->check(CLI::ExistingFile);
+  cmd->add_option("--package-path", *packages, "Folders searched for package:// URIs");
+  cmd->add_option("--joints", *joints, "joints.yaml: joint name -> position")->check(CLI::ExistingFile);
+  cmd->add_option("--link", *link, "Print this link's pose in the root frame (B) as JSON");
+  cmd->add_option("--picture", *picture, "Write a PNG of the robot (front and top views)");
+  cmd->callback([=] {
+    const RobotModel robot = LoadRobot(*urdf, *packages);
+    const Eigen::VectorXd q = StartPosture(robot, *joints);
+    if (link->empty()) {
+      std::printf("%s: %zu links, %zu joints, %d positions\n", robot.name().c_str(),
+                  robot.links().size(), robot.joints().size(), robot.num_positions());
+      PrintTree(robot, robot.topological_order().front(), 0);
+    } else {
+      const auto X = robot.ForwardKinematics(q)[robot.LinkIndex(*link)];
+      const Eigen::Quaterniond quat(X.rotation());
+      nlohmann::ordered_json j;
+      j["link"] = *link;
+      j["translation"] = {X.translation().x(), X.translation().y(), X.translation().z()};
+      j["quaternion_xyzw"] = {quat.x(), quat.y(), quat.z(), quat.w()};
+      std::cout << j.dump() << "\n";
+    }
+    if (!picture->empty()) {
+      DrawRobotPicture(robot, q, *picture);
+      std::fprintf(stderr, "wrote %s\n", picture->c_str());
+    }
+    *exit_code = 0;
+  });
+}
+
+void AddLiftCommand(CLI::App& app, int* exit_code) {
+  CLI::App* cmd = app.add_subcommand("lift", "Lift a depth image into a point cloud (B with a calibration, else C)");
+  auto depth = std::make_shared<std::string>();
+  auto camera = std::make_shared<std::string>();
+  auto calib = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto options = std::make_shared<calibration::LiftOptions>();
+  cmd->add_option("--depth", *depth, "Depth PNG (uint16) or a float image in metres")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--camera", *camera, "camera.yaml of the depth-aligned camera")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--calibration", *calib, "calibration.yaml: points in B through X_BC")->check(CLI::ExistingFile);
+  cmd->add_option("--depth-scale", options->depth_scale_m_per_unit, "Metres per depth unit")->capture_default_str();
+  cmd->add_option("--voxel", options->voxel_m, "Voxel edge for downsampling (m, 0 = off)")->capture_default_str();
+  cmd->add_option("--outlier-neighbours", options->outlier_neighbours, "Statistical outlier removal k (0 = off)")->capture_default_str();
+  cmd->add_flag("--organized", options->organized, "Keep the image grid (NaN where invalid)");
+  cmd->add_option("--out", *out, "cloud.pcd or cloud.ply")->required();
+  cmd->callback([=] {
+    const calibration::CameraModel cam = calibration::LoadCameraYaml(*camera);
+    const cv::Mat image = cv::imread(*depth, cv::IMREAD_ANYDEPTH);
+    if (image.empty()) throw std::invalid_argument(*depth + ": cannot read a depth image");
+    calibration::LiftOptions o = *options;
+    Pose X = Pose::Identity();
+    o.frame = "C";
+    if (!calib->empty()) {
+      X = calibration::LoadCalibrationYaml(*calib).X_BC;
+      o.frame = "B";
+    }
+    const PointCloud cloud = calibration::LiftDepth(image, cam, X, o);
+    calibration::SavePointCloud(cloud, *out);
+    std::printf("lifted %zu points (frame %s) to %s\n", cloud.size(), o.frame.c_str(), out->c_str());
+    *exit_code = 0;
+  });
+}
+
+void AddSceneCommand(CLI::App& app, int* exit_code) {
+  CLI::App* cmd = app.add_subcommand("scene", "Turn a cloud in B into the twin's scene: robot and floor removed, obstacles in 2 cm voxels");
+  auto cloud = std::make_shared<std::string>();
+  auto urdf = std::make_shared<std::string>();
+  auto joints = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto options = std::make_shared<twin::SceneOptions>();
+  cmd->add_option("--cloud", *cloud, "Point cloud in B (.pcd or .ply)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--urdf", *urdf, "Robot model for the self-filter (default: the Stretch)")->check(CLI::ExistingFile);
+  cmd->add_option("--joints", *joints, "The robot's joint state when the cloud was taken")->check(CLI::ExistingFile);
+  cmd->add_option("--resolution", options->resolution_m, "Obstacle voxel edge (m)")->capture_default_str();
+  cmd->add_option("--padding", options->self_filter_padding_m, "Self-filter padding (m)")->capture_default_str();
+  cmd->add_option("--out", *out, "scene.pcd or scene.ply")->required();
+  cmd->callback([=] {
+    const PointCloud in = calibration::LoadPointCloud(*cloud);
+    const RobotModel robot = LoadRobot(*urdf, {});
+    const Eigen::VectorXd q = StartPosture(robot, *joints);
+    const twin::Scene scene = twin::Scene::FromPoints(in.points, *options, &robot, &q);
+    PointCloud result;
+    result.frame = "B";
+    result.comments = {twin::SceneResolutionComment(scene.resolution_m())};
+    // Each obstacle as the two corners of the box of its points (one point when they coincide):
+    // voxelised again at the recorded resolution, they give back the same boxes.
+    for (const Eigen::AlignedBox3d& box : scene.obstacle_boxes()) {
+      result.points.push_back(box.min().cast<float>());
+      if (box.max() != box.min()) result.points.push_back(box.max().cast<float>());
+    }
+    result.width = static_cast<int>(result.points.size());
+    calibration::SavePointCloud(result, *out);
+    const auto& s = scene.stats();
+    std::printf("%d points: %d on the robot, %d floor, %d cropped -> %d obstacle voxels of %.0f mm; wrote %s\n",
+                s.input_points, s.robot_points, s.floor_points, s.cropped_points, s.obstacle_voxels,
+                options->resolution_m * 1e3, out->c_str());
+    *exit_code = 0;
+  });
+}
+
+void AddDryRunCommand(CLI::App& app, int* exit_code) {
+  CLI::App* cmd = app.add_subcommand("dry-run", "Screen samples in the twin: every trajectory checked before any reaches the robot");
+  auto o = std::make_shared<DryRunArgs>();
+  cmd->add_option("--scene", o->scene_path, "Scene cloud in B (.pcd or .ply)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--urdf", o->urdf, "Robot model (default: the Stretch)")->check(CLI::ExistingFile);
+  cmd->add_option("--start", o->start, "joints.yaml of the start posture")->check(CLI::ExistingFile);
+  auto* s_opt = cmd->add_option("--samples", o->samples, "samples.jsonl: {\"psi\": [13]} per line")->check(CLI::ExistingFile);
+  auto* p_opt = cmd->add_option("--prior", o->prior, "prior.yaml (psi: 13 numbers): draw residuals around it")->check(CLI::ExistingFile);
+  s_opt->excludes(p_opt);
+  cmd->add_option("--count", o->count, "With --prior: how many samples")->capture_default_str();
+  cmd->add_option("--sigma", o->sigma, "With --prior: 1σ of the residual in the learner's units (0.05 m, 0.3 rad, 0.5); one number or 13")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "With --prior: seed of the draws")
+      ->check(kSeedValidator)->capture_default_str();
+  cmd->add_option("--config", o->config, "Scene, trajectory and screen options (YAML; assets/config/screen.yaml lists them)")->check(CLI::ExistingFile);
+  cmd->add_option("--clearance", o->clearance, "Scene clearance (m); overrides the config")->capture_default_str();
+  cmd->add_option("--contact-radius", o->contact, "Contact zone radius (m); overrides the config")->capture_default_str();
+  cmd->add_option("--out", o->out, "verdicts.jsonl")->required();
+  cmd->add_option("--picture", o->picture, "Folder for PNGs: top-down view, and the camera view with --image and --calibration");
+  cmd->add_option("--image", o->image, "Camera image to draw the trajectories on")->check(CLI::ExistingFile);
+  cmd->add_option("--calibration", o->calib, "calibration.yaml (X_BC, intrinsics) for the camera view")->check(CLI::ExistingFile);
+  cmd->callback([=] {
+    RunDryRun(*o, cmd->count("--clearance") > 0, cmd->count("--contact-radius") > 0);
+    *exit_code = 0;
+  });
+}
+
 }  // namespace
 
 std::string DefaultStretchUrdf() {
@@ -129,240 +312,10 @@ std::string DefaultStretchUrdf() {
 }
 
 void AddTwinCommands(CLI::App& app, int* exit_code) {
-  // ---- robot ----
-  {
-    CLI::App* cmd = app.add_subcommand("robot", "Print a robot model's kinematic tree and link poses");
-    auto urdf = std::make_shared<std::string>();
-    auto packages = std::make_shared<std::vector<std::string>>();
-    auto joints = std::make_shared<std::string>();
-    auto link = std::make_shared<std::string>();
-    auto picture = std::make_shared<std::string>();
-    cmd->add_option("--urdf", *urdf, "URDF file (default: assets/stretch/stretch.urdf)")->check(CLI::ExistingFile);
-    cmd->add_option("--package-path", *packages, "Folders searched for package:// URIs");
-    cmd->add_option("--joints", *joints, "joints.yaml: joint name -> position")->check(CLI::ExistingFile);
-    cmd->add_option("--link", *link, "Print this link's pose in the root frame (B) as JSON");
-    cmd->add_option("--picture", *picture, "Write a PNG of the robot (front and top views)");
-    cmd->callback([=] {
-      const RobotModel robot = LoadRobot(*urdf, *packages);
-      const Eigen::VectorXd q = StartPosture(robot, *joints);
-      if (link->empty()) {
-        std::printf("%s: %zu links, %zu joints, %d positions\n", robot.name().c_str(),
-                    robot.links().size(), robot.joints().size(), robot.num_positions());
-        PrintTree(robot, robot.topological_order().front(), 0);
-      } else {
-        const auto X = robot.ForwardKinematics(q)[robot.LinkIndex(*link)];
-        const Eigen::Quaterniond quat(X.rotation());
-        nlohmann::ordered_json j;
-        j["link"] = *link;
-        j["translation"] = {X.translation().x(), X.translation().y(), X.translation().z()};
-        j["quaternion_xyzw"] = {quat.x(), quat.y(), quat.z(), quat.w()};
-        std::cout << j.dump() << "\n";
-      }
-      if (!picture->empty()) {
-        DrawRobotPicture(robot, q, *picture);
-        std::fprintf(stderr, "wrote %s\n", picture->c_str());
-      }
-      *exit_code = 0;
-    });
-  }
-  // ---- lift ----
-  {
-    CLI::App* cmd = app.add_subcommand("lift", "Lift a depth image into a point cloud (B with a calibration, else C)");
-    auto depth = std::make_shared<std::string>();
-    auto camera = std::make_shared<std::string>();
-    auto calib = std::make_shared<std::string>();
-    auto out = std::make_shared<std::string>();
-    auto options = std::make_shared<calibration::LiftOptions>();
-    cmd->add_option("--depth", *depth, "Depth PNG (uint16) or a float image in metres")->required()->check(CLI::ExistingFile);
-    cmd->add_option("--camera", *camera, "camera.yaml of the depth-aligned camera")->required()->check(CLI::ExistingFile);
-    cmd->add_option("--calibration", *calib, "calibration.yaml: points in B through X_BC")->check(CLI::ExistingFile);
-    cmd->add_option("--depth-scale", options->depth_scale_m_per_unit, "Metres per depth unit")->capture_default_str();
-    cmd->add_option("--voxel", options->voxel_m, "Voxel edge for downsampling (m, 0 = off)")->capture_default_str();
-    cmd->add_option("--outlier-neighbours", options->outlier_neighbours, "Statistical outlier removal k (0 = off)")->capture_default_str();
-    cmd->add_flag("--organized", options->organized, "Keep the image grid (NaN where invalid)");
-    cmd->add_option("--out", *out, "cloud.pcd or cloud.ply")->required();
-    cmd->callback([=] {
-      const calibration::CameraModel cam = calibration::LoadCameraYaml(*camera);
-      const cv::Mat image = cv::imread(*depth, cv::IMREAD_ANYDEPTH);
-      if (image.empty()) throw std::invalid_argument(*depth + ": cannot read a depth image");
-      calibration::LiftOptions o = *options;
-      Pose X = Pose::Identity();
-      o.frame = "C";
-      if (!calib->empty()) {
-        X = calibration::LoadCalibrationYaml(*calib).X_BC;
-        o.frame = "B";
-      }
-      const PointCloud cloud = calibration::LiftDepth(image, cam, X, o);
-      calibration::SavePointCloud(cloud, *out);
-      std::printf("lifted %zu points (frame %s) to %s\n", cloud.size(), o.frame.c_str(), out->c_str());
-      *exit_code = 0;
-    });
-  }
-  // ---- scene ----
-  {
-    CLI::App* cmd = app.add_subcommand("scene", "Turn a cloud in B into the twin's scene: robot and floor removed, obstacles in 2 cm voxels");
-    auto cloud = std::make_shared<std::string>();
-    auto urdf = std::make_shared<std::string>();
-    auto joints = std::make_shared<std::string>();
-    auto out = std::make_shared<std::string>();
-    auto options = std::make_shared<twin::SceneOptions>();
-    cmd->add_option("--cloud", *cloud, "Point cloud in B (.pcd or .ply)")->required()->check(CLI::ExistingFile);
-    cmd->add_option("--urdf", *urdf, "Robot model for the self-filter (default: the Stretch)")->check(CLI::ExistingFile);
-    cmd->add_option("--joints", *joints, "The robot's joint state when the cloud was taken")->check(CLI::ExistingFile);
-    cmd->add_option("--resolution", options->resolution_m, "Obstacle voxel edge (m)")->capture_default_str();
-    cmd->add_option("--padding", options->self_filter_padding_m, "Self-filter padding (m)")->capture_default_str();
-    cmd->add_option("--out", *out, "scene.pcd or scene.ply")->required();
-    cmd->callback([=] {
-      const PointCloud in = calibration::LoadPointCloud(*cloud);
-      const RobotModel robot = LoadRobot(*urdf, {});
-      const Eigen::VectorXd q = StartPosture(robot, *joints);
-      const twin::Scene scene = twin::Scene::FromPoints(in.points, *options, &robot, &q);
-      PointCloud result;
-      result.frame = "B";
-      result.comments = {twin::SceneResolutionComment(scene.resolution_m())};
-      // Each obstacle as the two corners of the box of its points (one point when they coincide):
-      // voxelised again at the recorded resolution, they give back the same boxes.
-      for (const Eigen::AlignedBox3d& box : scene.obstacle_boxes()) {
-        result.points.push_back(box.min().cast<float>());
-        if (box.max() != box.min()) result.points.push_back(box.max().cast<float>());
-      }
-      result.width = static_cast<int>(result.points.size());
-      calibration::SavePointCloud(result, *out);
-      const auto& s = scene.stats();
-      std::printf("%d points: %d on the robot, %d floor, %d cropped -> %d obstacle voxels of %.0f mm; wrote %s\n",
-                  s.input_points, s.robot_points, s.floor_points, s.cropped_points, s.obstacle_voxels,
-                  options->resolution_m * 1e3, out->c_str());
-      *exit_code = 0;
-    });
-  }
-  // ---- dry-run ----
-  {
-    CLI::App* cmd = app.add_subcommand("dry-run", "Screen samples in the twin: every trajectory checked before any reaches the robot");
-    auto scene_path = std::make_shared<std::string>();
-    auto urdf = std::make_shared<std::string>();
-    auto start = std::make_shared<std::string>();
-    auto samples = std::make_shared<std::string>();
-    auto prior = std::make_shared<std::string>();
-    auto count = std::make_shared<int>(30);
-    auto sigma = std::make_shared<std::string>("1");
-    auto seed = std::make_shared<std::uint64_t>(0);
-    auto out = std::make_shared<std::string>();
-    auto picture = std::make_shared<std::string>();
-    auto image = std::make_shared<std::string>();
-    auto calib = std::make_shared<std::string>();
-    auto config = std::make_shared<std::string>();
-    auto clearance = std::make_shared<double>(twin::ScreenOptions{}.clearance_m);
-    auto contact = std::make_shared<double>(twin::ScreenOptions{}.contact_radius_m);
-    cmd->add_option("--scene", *scene_path, "Scene cloud in B (.pcd or .ply)")->required()->check(CLI::ExistingFile);
-    cmd->add_option("--urdf", *urdf, "Robot model (default: the Stretch)")->check(CLI::ExistingFile);
-    cmd->add_option("--start", *start, "joints.yaml of the start posture")->check(CLI::ExistingFile);
-    auto* s_opt = cmd->add_option("--samples", *samples, "samples.jsonl: {\"psi\": [13]} per line")->check(CLI::ExistingFile);
-    auto* p_opt = cmd->add_option("--prior", *prior, "prior.yaml (psi: 13 numbers): draw residuals around it")->check(CLI::ExistingFile);
-    s_opt->excludes(p_opt);
-    cmd->add_option("--count", *count, "With --prior: how many samples")->capture_default_str();
-    cmd->add_option("--sigma", *sigma, "With --prior: 1σ of the residual in the learner's units (0.05 m, 0.3 rad, 0.5); one number or 13")->capture_default_str();
-    cmd->add_option("--seed", *seed, "With --prior: seed of the draws")
-        ->check(kSeedValidator)->capture_default_str();
-    cmd->add_option("--config", *config, "Scene, trajectory and screen options (YAML; assets/config/screen.yaml lists them)")->check(CLI::ExistingFile);
-    cmd->add_option("--clearance", *clearance, "Scene clearance (m); overrides the config")->capture_default_str();
-    cmd->add_option("--contact-radius", *contact, "Contact zone radius (m); overrides the config")->capture_default_str();
-    cmd->add_option("--out", *out, "verdicts.jsonl")->required();
-    cmd->add_option("--picture", *picture, "Folder for PNGs: top-down view, and the camera view with --image and --calibration");
-    cmd->add_option("--image", *image, "Camera image to draw the trajectories on")->check(CLI::ExistingFile);
-    cmd->add_option("--calibration", *calib, "calibration.yaml (X_BC, intrinsics) for the camera view")->check(CLI::ExistingFile);
-    cmd->callback([=] {
-      if (samples->empty() && prior->empty()) throw std::invalid_argument("dry-run: give --samples or --prior");
-      const RobotModel robot = LoadRobot(*urdf, {});
-      const Eigen::VectorXd q0 = StartPosture(robot, *start);
-      const PointCloud cloud = calibration::LoadPointCloud(*scene_path);
-      twin::DryRunConfig cfg = config->empty() ? twin::DryRunConfig{} : twin::LoadDryRunConfigYaml(*config);
-      if (config->empty() || cmd->count("--clearance")) cfg.screen.clearance_m = *clearance;
-      if (config->empty() || cmd->count("--contact-radius")) cfg.screen.contact_radius_m = *contact;
-      // The scene file is already filtered (`whirl scene`): keep every point, floor band included.
-      twin::SceneOptions scene_options = cfg.scene;
-      scene_options.floor_height_m = std::numeric_limits<double>::lowest();
-      // A scene file keeps the voxel edge it was made with: its voxel centres stand for cubes of
-      // that edge, and smaller cubes would shrink what the camera saw.
-      if (const auto made_at = twin::SceneResolutionFromComments(cloud.comments, *scene_path)) {
-        if (cfg.given.count("scene.resolution_m") && cfg.scene.resolution_m != *made_at) {
-          throw std::invalid_argument(*scene_path + " was made with " + std::to_string(*made_at) +
-                                      " m voxels but " + *config + " asks for scene.resolution_m " +
-                                      std::to_string(cfg.scene.resolution_m));
-        }
-        scene_options.resolution_m = *made_at;
-      }
-      const twin::Scene scene = twin::Scene::FromPoints(cloud.points, scene_options);
-      const twin::StretchIk ik(robot);
-      const twin::Screen screen(robot, scene, cfg.screen);
-      std::vector<Psi> psis;
-      if (!samples->empty()) {
-        psis = ReadSamples(*samples);
-      } else {
-        const Psi center = prior::LoadPriorPsi(*prior);
-        std::vector<double> s = ParseList(*sigma, "--sigma");
-        if (s.size() == 1) s.assign(twin::kPsiSize, s[0]);
-        if (s.size() != static_cast<size_t>(twin::kPsiSize)) throw std::invalid_argument("--sigma: give 1 or 13 numbers");
-        if (*count < 1) throw std::invalid_argument("--count must be >= 1");
-        const auto scale = twin::DefaultPsiScale();
-        std::mt19937_64 rng(*seed);
-        std::normal_distribution<double> n(0.0, 1.0);
-        for (int i = 0; i < *count; ++i) {
-          Psi d;
-          for (int k = 0; k < twin::kPsiSize; ++k) d.v[k] = n(rng) * s[k] * scale[k];
-          psis.push_back(center + d);
-        }
-      }
-      std::vector<twin::Trajectory> trajectories;
-      std::vector<twin::Verdict> verdicts;
-      Progress progress("screening", static_cast<int>(psis.size()));
-      std::string lines;
-      std::map<std::string, int> by_reason;
-      std::printf("%5s  %-16s %5s  %-28s %s\n", "index", "verdict", "step", "link", "detail");
-      for (size_t i = 0; i < psis.size(); ++i) {
-        trajectories.push_back(twin::MakeTrajectory(robot, ik, q0, psis[i], cfg.trajectory));
-        verdicts.push_back(screen.Check(trajectories.back()));
-        const twin::Verdict& v = verdicts.back();
-        ++by_reason[v.reason];
-        nlohmann::ordered_json j;
-        j["index"] = i;
-        j["ok"] = v.ok;
-        j["reason"] = v.reason;
-        j["step"] = v.step;
-        j["link"] = v.link;
-        if (v.obstacle_B) {  // to 0.1 mm: the scene's points are float32
-          auto mm10 = [](double x) { return std::round(x * 1e4) / 1e4; };
-          j["obstacle"] = {mm10(v.obstacle_B->x()), mm10(v.obstacle_B->y()), mm10(v.obstacle_B->z())};
-        }
-        if (!v.detail.empty()) j["detail"] = v.detail;
-        lines += j.dump() + "\n";
-        std::printf("%5zu  %-16s %5d  %-28s %s\n", i, v.reason.c_str(), v.step, v.link.c_str(), v.detail.c_str());
-        progress.Update(static_cast<int>(i + 1));
-      }
-      {
-        const fs::path p(*out);
-        if (p.has_parent_path()) fs::create_directories(p.parent_path());
-        std::ofstream f(p);
-        if (!f) throw std::runtime_error(*out + ": cannot write");
-        f << lines;
-      }
-      std::printf("summary: %zu samples:", psis.size());
-      for (const auto& [reason, n] : by_reason) std::printf("  %s %d", reason.c_str(), n);
-      std::printf("\nwrote %s\n", out->c_str());
-      if (!picture->empty()) {
-        std::optional<DryRunCamera> camera;
-        if (!image->empty() || !calib->empty()) {
-          if (image->empty() || calib->empty()) throw std::invalid_argument("--image and --calibration go together");
-          const auto stored = calibration::LoadCalibrationYaml(*calib);
-          camera = DryRunCamera{cv::imread(*image, cv::IMREAD_COLOR), stored.camera, stored.X_BC};
-          if (camera->image.empty()) throw std::invalid_argument(*image + ": cannot read an image");
-        }
-        for (const auto& path : DrawDryRunPictures(robot, q0, scene, trajectories, verdicts, camera, *picture)) {
-          std::printf("wrote %s\n", path.c_str());
-        }
-      }
-      *exit_code = 0;
-    });
-  }
+  AddRobotCommand(app, exit_code);
+  AddLiftCommand(app, exit_code);
+  AddSceneCommand(app, exit_code);
+  AddDryRunCommand(app, exit_code);
 }
 
 }  // namespace whirl::apps

@@ -1,10 +1,15 @@
 add_library(whirl_calibration
+  src/bundle_adjustment.cc
   src/camera_model.cc
   src/camera_to_base.cc
   src/dataset.cc
   src/depth_lifting.cc
   src/floor.cc
+  src/floor_measurement.cc
+  src/initial_estimate.cc
+  src/observability.cc
   src/point_cloud_io.cc
+  src/solver_report.cc
   src/synthetic_dataset.cc
   src/tag_detector.cc
   src/yaml_util.cc
@@ -16,7 +21,7 @@ target_link_libraries(whirl_calibration
   PUBLIC whirl::common Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d apriltag::apriltag apriltag::apriltag-utils Ceres::ceres
           yaml-cpp nlohmann_json::nlohmann_json)
-# PCL stays private: its headers are included only by the .cc files that need them.
+# Ceres is included only by src/bundle_adjustment.cc; PCL stays private: its headers are included only by the .cc files that need them.
 target_include_directories(whirl_calibration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(whirl_calibration PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(whirl_calibration PRIVATE ${PCL_LIBRARIES})

@@ -5,15 +5,23 @@
 add_library(whirl_sim
   src/calibration_views.cc
   src/execution_error.cc
+  src/human_body.cc
   src/human_demo.cc
+  src/human_detector.cc
+  src/human_motion.cc
+  src/human_plan.cc
   src/kitchen_view.cc
   src/physics.cc
+  src/physics_grasp.cc
   src/physics_io.cc
+  src/physics_kitchen.cc
+  src/prior_study.cc
   src/prior_trial.cc
   src/rgbd_camera.cc
   src/setup.cc
   src/sim_task.cc
   src/simulated_robot.cc
+  src/study.cc
   src/task.cc
 )
 add_library(whirl::sim ALIAS whirl_sim)

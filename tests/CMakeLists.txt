@@ -98,9 +98,11 @@ add_executable(sim_tests
   sim/human_demo_test.cc
   sim/kitchen_view_test.cc
   sim/physics_test.cc
+  sim/prior_study_test.cc
   sim/prior_trial_test.cc
   sim/rgbd_camera_test.cc
   sim/simulated_robot_test.cc
+  sim/study_test.cc
   sim/task_test.cc
 )
 target_link_libraries(sim_tests PRIVATE whirl::sim whirl::bullet GTest::gtest_main opencv_core opencv_imgcodecs)

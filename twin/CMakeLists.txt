@@ -5,6 +5,7 @@ add_library(whirl_twin
   src/action.cc
   src/collision_geometry.cc
   src/config.cc
+  src/dry_run.cc
   src/mesh_loader.cc
   src/robot_model.cc
   src/safety_filter.cc
@@ -13,6 +14,7 @@ add_library(whirl_twin
   src/shape_renderer.cc
   src/stretch_ik.cc
   src/trajectory.cc
+  src/urdf_tree.cc
 )
 add_library(whirl::twin ALIAS whirl_twin)
 target_include_directories(whirl_twin PUBLIC

@@ -70,8 +70,9 @@ struct Scene {
 Scene KitchenScene() {
   Scene s;
   s.boxes.push_back({{-0.9, -1.55, 0.0}, {0.45, -1.0, 0.9}, 0.68});     // counter
+  // The base and the mast as in assets/stretch/README.md, "Where each number comes from".
   s.boxes.push_back({{-0.2865, -0.18, 0.0}, {0.0585, 0.18, 0.171}, 0.15});  // base
-  s.boxes.push_back({{-0.086, 0.116, 0.065}, {-0.048, 0.154, 1.35}, 0.2});  // mast (stretch.md)
+  s.boxes.push_back({{-0.086, 0.116, 0.065}, {-0.048, 0.154, 1.35}, 0.2});  // mast
   return s;
 }
 
@@ -122,7 +123,8 @@ bool CastRay(const Scene& scene, const Vector3d& o, const Vector3d& d, double* t
   return true;
 }
 
-// ---- A Stretch-like arm (simplified from stretch.md; the twin's URDF model is the full one) ----
+// ---- A Stretch-like arm (simplified from assets/stretch/README.md,
+// "Where each number comes from"; the twin's URDF model is the full one) ----
 
 struct StretchJoints {
   double base_x = 0, base_yaw = 0, lift = 0.6, arm = 0.2, wrist_yaw = 0, wrist_pitch = 0,

@@ -1,6 +1,7 @@
 #pragma once
-// Private helpers for reading and writing the YAML files of design.md; every error names the file
-// and the field.
+// Private helpers for reading and writing calibration's YAML files (camera.yaml, tag.yaml,
+// calibration.yaml: docs/file-formats.md); every error names the file and the field
+// (docs/file-formats.md, "Rules every file follows").
 
 #include <filesystem>
 #include <string>

@@ -139,10 +139,10 @@ Mlp MakeMlp(int wide_in, int narrow_in, int hidden, int out, int layers, at::Gen
   return mlp;
 }
 
-// Adam (Kingma and Ba; PyTorch's defaults β = (0.9, 0.999), ε = 1e-8) in one pass per parameter.
-// torch::optim::Adam makes seven passes and allocates; on the wide first layers this was a third
-// of the training time. Every path does the same IEEE operations in the same order (no fused
-// multiply-add), so the vector and scalar paths give the same bits.
+// Adam (Kingma and Ba; PyTorch's defaults β = (0.9, 0.999), ε = 1e-8) in one pass per parameter,
+// where torch::optim::Adam makes seven passes and allocates (what that cost on the wide first
+// layers: docs/learner.md, "Overhead per iteration"). Every path does the same IEEE operations in
+// the same order (no fused multiply-add), so the vector and scalar paths give the same bits.
 struct AdamStep {
   float beta1, beta2, step_size, inv_sqrt_bias2, eps;
 

@@ -87,8 +87,9 @@ Pose LookAt(const Vector3d& p_BC, const Vector3d& target_B) {
   return X;
 }
 
-// The gripper axes of design.md, derived independently of prior.cc: pointing at (yaw, pitch),
-// the closing direction at roll 0 (horizontal) and the handle axis it grasps (up).
+// The gripper axes of docs/notation.md, "The action Ψ", derived independently of prior.cc:
+// pointing at (yaw, pitch), the closing direction at roll 0 (horizontal) and the handle axis it
+// grasps (up).
 struct Axes {
   Vector3d pointing, closing, up;
 };

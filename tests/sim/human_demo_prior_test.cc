@@ -1,6 +1,7 @@
 // The simulated human demonstrations (sim/human_demo.h) through the real prior extraction: the
 // prior's waypoints, contact frames and roll against the demonstration's truth. Figures and the
-// analysis of the errors: docs/simulated-kitchen-human.md, "Through the prior".
+// analysis of the errors: docs/simulated-kitchen.md, "Through the prior" and
+// "What the tests bound".
 
 #include <gtest/gtest.h>
 
@@ -65,9 +66,9 @@ prior::HumanPrior Extract(const Recording& r, const prior::PriorOptions& options
   return prior::ExtractHumanPrior(r.detections, depth, r.camera, r.truth.X_BC_written, options);
 }
 
-// The gripper's closing direction in B at Ψ's yaw, pitch and roll (design.md; docs/prior.md:
-// at roll 0 the fingers close along c0, horizontal; the roll turns about the pointing
-// direction p, taking c0 towards u0).
+// The gripper's closing direction in B at Ψ's yaw, pitch and roll (docs/notation.md,
+// "The action Ψ"; docs/prior.md, "5. f_map: wrist orientation": at roll 0 the fingers close along
+// c0, horizontal; the roll turns about the pointing direction p, taking c0 towards u0).
 Vector3d ClosingAxis_B(double yaw, double pitch, double roll) {
   const Vector3d c0(std::cos(yaw), std::sin(yaw), 0.0);
   const Vector3d u0(-std::sin(yaw) * std::sin(pitch), std::cos(yaw) * std::sin(pitch),
@@ -77,10 +78,10 @@ Vector3d ClosingAxis_B(double yaw, double pitch, double roll) {
 
 // Recordings the tests below share (each takes some 8 s to render), by task, seed and whether
 // the detector makes its categorical errors (misses, wrong states, their lag, wrong sides) or
-// only the box and FrankMocap noise. The shipped dishwasher cameras see the closed handle
-// 28-35 px from the image's left edge, inside the D415's invalid depth band (40 px at 640): the
-// prior then finds no depth at t_interaction for some seeds (docs/simulated-kitchen-human.md).
-// Dishwashers are recorded without the band.
+// only the box and FrankMocap noise. Dishwashers are recorded without the D415's invalid depth
+// band (40 px at 640); every shipped camera keeps the handle at least 60 px inside the image, so
+// the band does not reach the hand at the handle either way (docs/simulated-kitchen.md,
+// "What the tests bound", which also says why the band is off).
 const Recording& Recorded(const std::string& name, std::uint64_t seed, bool categorical_errors) {
   static std::map<std::tuple<std::string, std::uint64_t, bool>, Recording> recordings;
   const auto key = std::make_tuple(name, seed, categorical_errors);
@@ -123,12 +124,13 @@ Errors Compare(const prior::HumanPrior& prior, const HumanDemoTruth& t, const st
   return e;
 }
 
-// Error bounds, from the analysis in docs/simulated-kitchen-human.md. The target, a
-// median of 3 cm, is NOT met by the prior's default heuristics on these demonstrations:
+// Error bounds, from the analysis in docs/simulated-kitchen.md, "What the tests bound". They
+// allow for the hand-depth heuristic at its back-of-hand value (2 cm); with the default (4.5 cm)
+// the interaction error is below 3 cm (InteractionBiasIsTheHandDepthOffset):
 // - at t_interaction the fist is whole in view, and two biases add up: the camera sees the
-//   fist's side, 4-6 cm in front of the bar along the ray where the prior assumes 2 cm
-//   (hand_depth_offset_m), and the box centre is the fist's centre, 2.5 cm from the bar towards
-//   the wrist: sqrt(4^2 + 2.5^2) = 4.7 cm, and 0.8 cm for the box and depth noise;
+//   fist's side, 4-6 cm in front of the bar along the ray where a view of the back of the hand
+//   would put it 2 cm (hand_depth_offset_m), and the box centre is the fist's centre, 2.5 cm from
+//   the bar towards the wrist: sqrt(4^2 + 2.5^2) = 4.7 cm, and 0.8 cm for the box and depth noise;
 // - during and after the pull, an opened door or dishwasher door hides most of the fist from
 //   the task's camera (it sees the door's inner face); the box is then the visible part at the
 //   door's edge, up to a fist's length (10 cm) from the bar.
@@ -178,11 +180,11 @@ TEST(SimHumanPrior, WithoutDetectorMistakesTheGeometryBoundsTheWaypoints) {
 }
 
 // With every default error of the detector. A few demonstrations go wrong in ways the prior does
-// not guard against (docs/simulated-kitchen-human.md): independent wrong states near the handle
-// (15 %) join the segment when two fall within merge_gap_frames of it, and the idle hand
-// reported with the demonstrating hand's side, scored higher, takes its place in a frame
-// (an outlier of half a metre when missed frames surround it). So the medians are bounded, and
-// each prior only loosely.
+// not guard against (docs/simulated-kitchen.md, "What the tests bound"): independent wrong states
+// near the handle (15 %) join the segment when two fall within merge_gap_frames of it, and the idle
+// hand reported with the demonstrating hand's side, scored higher, takes its place in a frame (an
+// outlier of half a metre when missed frames surround it). So the medians are bounded, and each
+// prior only loosely.
 TEST(SimHumanPrior, WithTheDetectorsMistakesTheMediansStayBounded) {
   std::vector<double> interaction, mid, end, frames;
   for (const char* name : kTasks) {

@@ -26,9 +26,9 @@ const fs::path kTasks = kSource / "assets/tasks";
 
 twin::RobotModel Stretch() { return twin::RobotModel::LoadUrdf(kSource / "assets/stretch/stretch.urdf"); }
 
-// design.md's trajectory: the pre-contact pose is 10 cm back from w_interaction along the
-// approach, and the retract 10 cm after w_end; at yaw 0 the gripper points along -y of B, so
-// "back" is +y of B.
+// The trajectory (docs/notation.md, "The trajectory"): the pre-contact pose is 10 cm back from
+// w_interaction along the approach, and the retract 10 cm after w_end; at yaw 0 the gripper
+// points along -y of B, so "back" is +y of B.
 constexpr double kApproach_m = 0.10;
 
 std::vector<std::string> Names(const std::vector<Task>& tasks) {

@@ -478,7 +478,8 @@ TEST(RobotModelMeshTest, HelloRobotStyleDescriptionLoads) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The shipped Stretch (assets/stretch/stretch.urdf, numbers from shared/stretch.md).
+// The shipped Stretch (assets/stretch/stretch.urdf; its numbers: assets/stretch/README.md,
+// "Where each number comes from", and docs/notation.md, "The Stretch's joints and speeds").
 
 class StretchTest : public ::testing::Test {
  protected:
@@ -530,12 +531,12 @@ TEST_F(StretchTest, JointsLimitsAndSpeeds) {
 TEST_F(StretchTest, GraspCentreAtZeroFromStretchMd) {
   const Eigen::VectorXd q = robot_.ZeroPositions();
   // Lift carriage: mast at (-0.067, 0.135, 0.0284) on the base, joint_lift 0.037 back and 0.167
-  // up the mast (stretch.md).
+  // up the mast (published: assets/stretch/README.md, "Where each number comes from").
   const Eigen::Vector3d p_lift(-0.067 - 0.037, 0.135, 0.0284 + 0.167);
   EXPECT_NEAR((PoseOf(q, "link_lift").translation() - p_lift).norm(), 0, 1e-12);
-  // Outer tube's end: (-0.03, -0.27, 0.025) from the carriage (assumed, README.md); the wrist
-  // yaw at (0.083, -0.031, 0) from it; pitch 0.019 out and 0.031 down; roll 0.03 further out;
-  // the grasp centre 0.23 out (stretch.md). "Out" is -y at zero wrist angles.
+  // Outer tube's end: (-0.03, -0.27, 0.025) from the carriage (assumed, the same README); the
+  // wrist yaw at (0.083, -0.031, 0) from it; pitch 0.019 out and 0.031 down; roll 0.03 further
+  // out; the grasp centre 0.23 out (published, the same README). "Out" is -y at zero wrist angles.
   const Eigen::Vector3d p_tip = p_lift + Eigen::Vector3d(-0.03, -0.27, 0.025);
   const Eigen::Vector3d p_yaw = p_tip + Eigen::Vector3d(0.083, -0.031, 0);
   const Eigen::Vector3d p_pitch = p_yaw + Eigen::Vector3d(0, -0.019, -0.031);

@@ -1,8 +1,8 @@
-// The screen against brute force (issue 16; style.md 13): on thousands of seeded random scenes
-// and configurations of the Stretch, its verdict equals checking every obstacle box against
-// every collision shape with an exact distance of its own (boxes and spheres in closed form,
-// the wheels' cylinders by GJK), and every self-collision pair with GJK, with no culling at all;
-// adding obstacles never makes it more permissive.
+// The screen against brute force (issue 16; docs/twin.md, "Screen"): on thousands of seeded random
+// scenes and configurations of the Stretch, its verdict equals checking every obstacle box against
+// every collision shape with an exact distance of its own (boxes and spheres in closed form, the
+// wheels' cylinders by GJK), and every self-collision pair with GJK, with no culling at all; adding
+// obstacles never makes it more permissive.
 
 #include <algorithm>
 #include <array>

@@ -23,8 +23,8 @@ Eigen::VectorXd RandomInLimits(const RobotModel& robot, std::mt19937_64& rng) {
   return q;
 }
 
-// IK(FK(q)) == q for random in-limit q (style.md property test). The solve is a 3x3 linear
-// system: agreement to 1e-9 in m and rad.
+// IK(FK(q)) == q for random in-limit q (a property test; docs/twin.md, "Stretch IK"). The solve is
+// a 3x3 linear system: agreement to 1e-9 in m and rad.
 TEST(StretchIkTest, InvertsForwardKinematics) {
   const RobotModel robot = Stretch();
   const StretchIk ik(robot);

@@ -9,7 +9,8 @@
 namespace whirl::twin {
 namespace {
 
-// design.md's dry-run config: the shared field reader, plus its vectors and speed maps.
+// The dry-run config (docs/file-formats.md, "The dry-run config"): the shared field reader, plus
+// its vectors and speed maps.
 struct Reader : YamlFields {
   using YamlFields::YamlFields;
   Eigen::Vector3d Vector(const YAML::Node& v, const std::string& key) const {

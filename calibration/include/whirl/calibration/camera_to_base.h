@@ -144,8 +144,8 @@ CalibrationResult SolveDataset(const CalibrationDataset& dataset, const SolverOp
                                TagDetectorOptions detector_options = {},
                                const std::function<void(int, int)>& progress = {});
 
-/// calibration.yaml (design.md): X_BC, X_MT, the intrinsics, stddev, rms_reprojection_px,
-/// frames_used, frames_rejected.
+/// calibration.yaml (docs/file-formats.md, "calibration.yaml"): X_BC, X_MT, the intrinsics,
+/// stddev, rms_reprojection_px, frames_used, frames_rejected.
 void SaveCalibrationYaml(const CalibrationResult& result, const std::filesystem::path& path);
 
 struct StoredCalibration {

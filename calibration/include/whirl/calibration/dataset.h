@@ -1,7 +1,8 @@
 #pragma once
-/// @file A calibration dataset folder (design.md, "File contracts"): `camera.yaml`, `tag.yaml` and
-/// `samples.jsonl`, one line per robot pose with the colour image, the pose X_BM of the tag's
-/// mount link in the base frame B as the robot reported it, and optionally an aligned depth frame.
+/// @file A calibration dataset folder (docs/file-formats.md, "The calibration dataset folder"):
+/// `camera.yaml`, `tag.yaml` and `samples.jsonl`, one line per robot pose with the colour image,
+/// the pose X_BM of the tag's mount link in the base frame B as the robot reported it, and
+/// optionally an aligned depth frame.
 
 #include <filesystem>
 #include <optional>

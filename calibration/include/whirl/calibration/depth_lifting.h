@@ -1,7 +1,8 @@
 #pragma once
 /// @file Depth lifting: a depth frame aligned to the camera model turns into a point cloud in B,
 /// p_BQ = X_BC * p_CQ with p_CQ = z * (x, y, 1) and (x, y) the undistorted normalized ray of the
-/// pixel (design.md, data flow "lift"; issue 3).
+/// pixel (docs/twin.md, "Depth lifting"; the data flow's `lift`: docs/architecture.md,
+/// "Data flow").
 
 #include <optional>
 #include <string>

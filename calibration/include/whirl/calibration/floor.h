@@ -1,6 +1,6 @@
 #pragma once
 /// @file Finding the floor in a depth frame. The floor is z = 0 in B, so its plane in C fixes the
-/// camera's height and tilt (design.md, issue 2).
+/// camera's height and tilt (docs/calibration.md, "Method", residual 2).
 
 #include <cstdint>
 #include <optional>

@@ -1,6 +1,6 @@
 #pragma once
 /// @file whirl's own point cloud (no PCL in the public headers), its crop box and its files: PCD
-/// (PCL) or PLY, chosen by the file extension (design.md, "File contracts").
+/// (PCL) or PLY, chosen by the file extension (docs/file-formats.md, "Point clouds (.pcd, .ply)").
 
 #include <cstddef>
 #include <filesystem>

@@ -1,11 +1,11 @@
 #pragma once
-/// @file An experiment's folder (design.md, "File contracts"; docs/learner.md, "Experiment
-/// store"): an append-only record of every sample and its outcome, `record.jsonl`, one JSON
-/// object per line, each line made durable (written and fsync'ed) before the next sample starts,
-/// and a checkpoint folder per iteration, `checkpoints/iter_NNN/`, written under a temporary name
-/// and renamed when complete. A crash (kill -9) at any moment therefore loses at most the sample in
-/// flight: a torn last line is cut off when the folder is opened again, and a checkpoint either
-/// exists whole or not at all.
+/// @file An experiment's folder (docs/file-formats.md, "The experiment folder"; docs/learner.md,
+/// "Experiment store"): an append-only record of every sample and its outcome, `record.jsonl`, one
+/// JSON object per line, each line made durable (written and fsync'ed) before the next sample
+/// starts, and a checkpoint folder per iteration, `checkpoints/iter_NNN/`, written under a
+/// temporary name and renamed when complete. A crash (kill -9) at any moment therefore loses at
+/// most the sample in flight: a torn last line is cut off when the folder is opened again, and a
+/// checkpoint either exists whole or not at all.
 
 #include <array>
 #include <filesystem>

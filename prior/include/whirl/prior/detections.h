@@ -1,7 +1,8 @@
 #pragma once
-/// @file The hand-object detections of one human video: `detections.jsonl` (design.md, "File
-/// contracts"), one JSON object per video frame as the 100DOH hand-object detector (Shan et al.,
-/// CVPR 2020) writes it, optionally with FrankMocap's wrist orientation per hand:
+/// @file The hand-object detections of one human video: `detections.jsonl` (docs/file-formats.md,
+/// "detections.jsonl and the depth folder"), one JSON object per video frame as the 100DOH
+/// hand-object detector (Shan et al., CVPR 2020) writes it, optionally with FrankMocap's wrist
+/// orientation per hand:
 ///
 ///   {"frame": 0, "t": 0.0,
 ///    "hands": [{"bbox": [x1, y1, x2, y2], "score": 0.98, "state": 3, "side": "R",

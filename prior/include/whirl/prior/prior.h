@@ -100,12 +100,12 @@ struct PriorOptions {
 
   // --- f_map: wrist orientation ---
   /// The approach direction is that of the track over the last `approach_distance_m` before the
-  /// contact (the pre-contact distance of design.md's trajectory): from the last frame at least
-  /// that far from h_interaction, searched at most `approach_max_frames` back (1 s), to
-  /// t_interaction, the principal direction of the positions (a least-squares line), pointing
-  /// towards h_interaction. When no position is that far the farthest one in the window starts
-  /// the stretch, and when even that is closer than `min_approach_m` the neutral direction (−y of
-  /// B) is used (HumanPrior::approach_from_track = false).
+  /// contact (the trajectory's pre-contact distance, docs/notation.md, "The trajectory"): from the
+  /// last frame at least that far from h_interaction, searched at most `approach_max_frames` back
+  /// (1 s), to t_interaction, the principal direction of the positions (a least-squares line),
+  /// pointing towards h_interaction. When no position is that far the farthest one in the window
+  /// starts the stretch, and when even that is closer than `min_approach_m` the neutral direction
+  /// (−y of B) is used (HumanPrior::approach_from_track = false).
   double approach_distance_m = 0.10;
   int approach_max_frames = 30;
   double min_approach_m = 0.01;
@@ -167,7 +167,8 @@ struct PriorTrackSample {
 };
 
 struct HumanPrior {
-  /// Ψ (design.md): h_interaction, h_mid, h_end, yaw, pitch, roll, gripper.
+  /// Ψ (docs/notation.md, "The action Ψ"): h_interaction, h_mid, h_end, yaw, pitch, roll,
+  /// gripper.
   twin::Psi psi;
   HandSide hand = HandSide::kRight;
   /// Waypoints of the grasp centre in B (m). No hand-to-gripper offset is modelled: the robot's

@@ -10,15 +10,16 @@
 
 namespace whirl::prior {
 
-/// f_map's reach (docs/prior.md, "Reach"): how far inside its joint limits the robot must stay.
+/// f_map's reach (docs/prior.md, "7. f_map: reach"): how far inside its joint limits the robot
+/// must stay.
 struct ReachOptions {
   /// Kept from each end of every limited prismatic joint (m) and revolute joint (rad).
   double margin_m = 0.02;
   double margin_rad = 0.05;
   /// Room kept behind w_end to back the gripper off the handle along its pointing direction before
-  /// the return to the start posture moves the base (design.md's retract is 10 cm, shortened at
-  /// the joints' limits): the fingertips reach 3.4 cm past the grasp centre, a bar is up to 2.4 cm
-  /// thick, and 1 cm clears it.
+  /// the return to the start posture moves the base (the trajectory's retract is 10 cm, shortened
+  /// at the joints' limits: docs/notation.md, "The trajectory"): the fingertips reach 3.4 cm past
+  /// the grasp centre, a bar is up to 2.4 cm thick, and 1 cm clears it.
   double retract_clearance_m = 0.07;
 };
 

@@ -54,7 +54,7 @@ struct SimSegmenterOptions {
 };
 
 /// The simulated 100DOH detector and FrankMocap (sources of each default:
-/// docs/simulated-kitchen.md, "Human demonstrations").
+/// docs/simulated-kitchen.md, "The detector and FrankMocap").
 struct SimDetectorOptions {
   /// Each box edge moves by N(0, sigma) with sigma = this fraction of the box's size.
   double box_noise_fraction = 0.05;
@@ -93,7 +93,8 @@ struct SimHumanOptions {
   std::optional<double> duration_s;
   SimDetectorOptions detector;
   /// Render the person's body (torso, neck, head, legs, upper arms; kLabelPerson) and not only
-  /// the hands on their forearms. Off: two hands on forearms in the air, as before 2026-12-17.
+  /// the hands on their forearms. Off: two hands on forearms in the air (when the body was added:
+  /// docs/simulated-kitchen.md, "The hand").
   bool body = true;
   SimSegmenterOptions segmenter;
   /// The calibration.yaml written beside the video is the true X_BC moved by an error drawn from

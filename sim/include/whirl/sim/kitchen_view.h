@@ -39,9 +39,9 @@ twin::RenderShape FloorRenderShape();
 /// each collision shape in the colour of the URDF's <visual> that draws it
 /// (CollisionShape::colour_rgb); a shape without one in a fixed palette (the task's moving part
 /// wood-coloured, its handle grey, the rest light grey). The task's moving part (the links below
-/// its object joint) is labelled kLabelObject, the rest kLabelKitchen. (The human's and the
-/// calibration views once drew the kitchen in a palette of their own, which made the human's
-/// video and the robot's differ where the scene did not: docs/simulated-kitchen.md.)
+/// its object joint) is labelled kLabelObject, the rest kLabelKitchen. (Why every camera draws it
+/// the same way: docs/simulated-kitchen.md, "Simulated RGB-D camera", its item
+/// "One kitchen, its URDF's colours".)
 std::vector<twin::RenderShape> KitchenRenderShapes(const Task& task, const Eigen::VectorXd& q_kitchen);
 
 class SimKitchenView {

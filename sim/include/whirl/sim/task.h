@@ -5,8 +5,9 @@
 /// start posture, the train/test split and what the simulated human demonstration needs.
 ///
 /// Frames: W the kitchen world (the kitchen URDF's root link: z up, the cabinet fronts facing +y
-/// with their closed front faces at y_W = 0), B the robot base (design.md), C the camera's optical
-/// frame (z forward, x right, y down), H a handle link (its origin is the point to grasp).
+/// with their closed front faces at y_W = 0), B the robot base (docs/notation.md, "Frames"), C the
+/// camera's optical frame (z forward, x right, y down), H a handle link (its origin is the point
+/// to grasp).
 
 #include <cstdint>
 #include <filesystem>
@@ -43,12 +44,14 @@ struct SuccessCriterion {
 
 /// `demo:` (every key optional): what the simulated human demonstration of this task uses.
 struct DemoSettings {
-  /// The hand on the handle, as the 100DOH detector writes it (design.md `detections.jsonl`):
-  /// "R" or "L".
+  /// The hand on the handle, as the 100DOH detector writes it (`detections.jsonl`:
+  /// docs/file-formats.md, "detections.jsonl and the depth folder"): "R" or "L".
   std::string hand = "R";
-  /// How long the demonstration lasts (s); the paper's take about 30 s (stretch.md).
+  /// How long the demonstration lasts (s); the paper's take about 30 s (docs/kitchens-and-tasks.md,
+  /// "Writing a task file").
   double duration_s = 30.0;
-  /// Seed of the demonstration's randomness (style.md: seeded randomness only).
+  /// Seed of the demonstration's randomness (seeded randomness only: docs/architecture.md,
+  /// "Conventions").
   std::uint64_t seed = 0;
 };
 
@@ -86,7 +89,7 @@ struct Task {
   std::filesystem::path camera_file;
   /// `start_posture:` joint name -> position (m or rad) of the robot when an episode starts; a
   /// joint not named is 0 clamped into its limits. The base joints must be 0: B is where the base
-  /// stands when the episode starts (design.md).
+  /// stands when the episode starts (docs/notation.md, "Frames").
   std::map<std::string, double> start_posture;
   DemoSettings demo;
 };

@@ -1,8 +1,9 @@
 #pragma once
 /// @file A robot's kinematic tree and collision geometry, read from URDF (urdfdom). The root link
-/// is the base frame B (design.md): for the Stretch, `translate_mobile_base` (prismatic along x)
-/// and `rotate_mobile_base` (continuous about z) are joints from B to `base_link`, as the wheel
-/// odometry reports them. Poses follow Drake's notation: X_BL is link L in B.
+/// is the base frame B (docs/notation.md, "Frames"): for the Stretch, `translate_mobile_base`
+/// (prismatic along x) and `rotate_mobile_base` (continuous about z) are joints from B to
+/// `base_link`, as the wheel odometry reports them. Poses follow Drake's notation: X_BL is link L
+/// in B.
 
 #include <filesystem>
 #include <limits>

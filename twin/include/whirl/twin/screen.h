@@ -1,10 +1,11 @@
 #pragma once
-/// @file The screen (design.md, "What makes a sample safe"): a sample executes only if its whole
-/// trajectory passes, in this order: `workspace` (a waypoint outside the configured box), `ik` (no
-/// joint solution), `joint_limit`, `velocity`, `self_collision`, `scene_collision` (any robot link
-/// closer than the clearance to the scene). Gripper links may touch the scene only inside the
-/// contact zone: within `contact_radius_m` of w_interaction at the end of segment 2 and throughout
-/// segment 3, where the object also moves with the hand (within the radius of the grasp centre).
+/// @file The screen (docs/notation.md, "What makes a sample safe"; in full: docs/twin.md,
+/// "Screen"): a sample executes only if its whole trajectory passes, in this order: `workspace` (a
+/// waypoint outside the configured box), `ik` (no joint solution), `joint_limit`, `velocity`,
+/// `self_collision`, `scene_collision` (any robot link closer than the clearance to the scene).
+/// Gripper links may touch the scene only inside the contact zone: within `contact_radius_m` of
+/// w_interaction at the end of segment 2 and throughout segment 3, where the object also moves
+/// with the hand (within the radius of the grasp centre).
 /// Deterministic: the same inputs give the same verdict.
 
 #include <map>
@@ -32,12 +33,15 @@ struct ScreenOptions {
   double contact_radius_m = 0.10;
   /// The gripper is every link below this joint's child.
   std::string gripper_root_joint = "joint_wrist_roll";
-  /// Maximum speeds by joint name (stretch.md); joints not named are not limited.
+  /// Maximum speeds by joint name (docs/notation.md, "The Stretch's joints and speeds"); joints
+  /// not named are not limited.
   std::map<std::string, double> max_speeds = {
       {"translate_mobile_base", 0.3}, {"rotate_mobile_base", 1.0}, {"joint_lift", 0.15},
       {"joint_arm", 0.4},            {"joint_wrist_yaw", 6.0},    {"joint_wrist_pitch", 3.0},
       {"joint_wrist_roll", 4.5}};
-  /// stretch.md: 0.1 m/s for the base unless lift < 0.3 m, arm < 0.03 m (and the wrist stowed).
+  /// The base's speed rule (docs/notation.md, "The Stretch's joints and speeds"): 0.1 m/s for the
+  /// base unless lift < 0.3 m and arm < 0.03 m (the published rule also asks the wrist stowed;
+  /// whirl leaves the wrist out).
   double base_speed_unstowed = 0.1;
 
   bool IsValid(std::string* why) const;

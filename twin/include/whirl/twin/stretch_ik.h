@@ -1,10 +1,10 @@
 #pragma once
 /// @file Inverse kinematics of the Stretch: a grasp-centre target (position in B plus the
-/// gripper's yaw, pitch and roll relative to neutral, design.md Ψ 9-11) to base translation,
-/// lift, arm and wrist joints. The base rotation is held at its seed value (the Stretch turns its
-/// base only between interactions). With the wrist angles fixed by the orientation, the grasp
-/// centre moves linearly in base translation, lift and arm (three prismatic joints with fixed
-/// axes), so the position is a 3x3 linear solve: exact, no iteration.
+/// gripper's yaw, pitch and roll relative to neutral, Ψ 9-11: docs/notation.md, "The action Ψ")
+/// to base translation, lift, arm and wrist joints. The base rotation is held at its seed value
+/// (the Stretch turns its base only between interactions). With the wrist angles fixed by the
+/// orientation, the grasp centre moves linearly in base translation, lift and arm (three prismatic
+/// joints with fixed axes), so the position is a 3x3 linear solve: exact, no iteration.
 
 #include <string>
 

@@ -1,6 +1,6 @@
 #pragma once
-/// @file The one function that turns Ψ into a time-stamped joint trajectory (design.md, "The
-/// action Ψ"). The twin's screen and every robot execute this same trajectory:
+/// @file The one function that turns Ψ into a time-stamped joint trajectory (docs/notation.md,
+/// "The trajectory"). The twin's screen and every robot execute this same trajectory:
 ///   1. from the start posture, move (in joint space) to a pre-contact pose `approach_m` back from
 ///      w_interaction along the gripper's pointing direction, gripper open, wrist at Ψ's angles;
 ///   2. move in a straight line to w_interaction; close the gripper if Ψ[12] >= 0.5;
@@ -31,15 +31,17 @@ struct TrajectoryOptions {
   double max_step_rad = 2.0 * M_PI / 180.0;
   /// Time to close or open the gripper (s).
   double gripper_s = 1.0;
-  /// Default speeds by joint name (m/s, rad/s), stretch.md; joints not named use fallback_speed.
+  /// Default speeds by joint name (m/s, rad/s; docs/notation.md,
+  /// "The Stretch's joints and speeds"); joints not named use fallback_speed.
   std::map<std::string, double> speeds = {
       {"translate_mobile_base", 0.12}, {"rotate_mobile_base", 0.5}, {"joint_lift", 0.11},
       {"joint_arm", 0.14},            {"joint_arm_l0", 0.035},     {"joint_arm_l1", 0.035},
       {"joint_arm_l2", 0.035},        {"joint_arm_l3", 0.035},     {"joint_wrist_yaw", 2.0},
       {"joint_wrist_pitch", 2.0},     {"joint_wrist_roll", 2.0}};
   double fallback_speed = 0.5;
-  /// stretch.md: the base may go 0.1 m/s at most unless the lift is below 0.3 m, the arm below
-  /// 0.03 m and the wrist stowed. Timing slows the base accordingly.
+  /// The base's speed rule (docs/notation.md, "The Stretch's joints and speeds"): the base may go
+  /// 0.1 m/s at most unless the lift is below 0.3 m, the arm below 0.03 m and the wrist stowed.
+  /// Timing slows the base to this whenever the lift or the arm is at or above its threshold.
   double base_speed_unstowed = 0.1;
 
   bool IsValid(std::string* why) const;
