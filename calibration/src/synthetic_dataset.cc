@@ -1,4 +1,6 @@
 #include "whirl/calibration/synthetic_dataset.h"
+
+#include "whirl/calibration/floor.h"
 #include "whirl/common/file_io.h"
 
 #include <cmath>
@@ -187,9 +189,8 @@ std::vector<Vector2d> NormalizedGrid(const CameraModel& cam) {
   return grid;
 }
 
-// D415 depth noise (Intel, "Tuning depth cameras for best performance"): RMS error
-// sigma_z = z^2 * subpixel / (f * baseline), subpixel 0.08 px, baseline 55 mm.
-double D415DepthSigmaM(double z_m, double f_px) { return z_m * z_m * 0.08 / (f_px * 0.055); }
+// D415 depth noise: the one model of floor.h (DepthNoiseModel, its defaults).
+double D415DepthSigmaM(double z_m, double f_px) { return DepthNoiseModel{}.SigmaM(z_m, f_px); }
 
 }  // namespace
 

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "fixtures.h"
 #include "test_tmp.h"
 #include "whirl/calibration/camera_to_base.h"
 #include "whirl/calibration/depth_lifting.h"
@@ -66,15 +67,7 @@ Vector3d TruthAt(int k) {
 const double kTrueYaw = 0.0;
 const double kTruePitch = std::asin((kHandle - kStart).normalized().z());
 
-CameraModel D415Colour() {
-  CameraModel c;
-  c.fx_px = 615.2;
-  c.fy_px = 614.8;
-  c.cx_px = 321.3;
-  c.cy_px = 238.7;
-  c.distortion = {0.12, -0.23, 0.0008, -0.0006, 0.09};
-  return c;
-}
+CameraModel D415Colour() { return whirl::testing::D415LikeCamera(); }
 
 // X_BC of a camera at p_BC looking at target_B, image x horizontal.
 Pose LookAt(const Vector3d& p_BC, const Vector3d& target_B) {
