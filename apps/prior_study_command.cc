@@ -23,6 +23,7 @@
 #include "whirl/common/statistics.h"
 #include "whirl/sim/prior_study.h"
 #include "whirl/sim/prior_trial.h"
+#include "whirl/sim/setup.h"
 #include "whirl/sim/task.h"
 #include "whirl/twin/config.h"
 
@@ -42,6 +43,8 @@ struct PriorStudyOptions {
   bool no_screen = false;
   bool exact = false;
   std::string robot_file;
+  int calibration_poses = 20;
+  std::uint64_t calibration_seed = 0;
 };
 
 void PrintSummary(const std::map<std::string, sim::PriorStudyGroup>& groups) {
@@ -118,6 +121,16 @@ void RunPriorStudyCommand(const PriorStudyOptions& o) {
 
   const fs::path dir(o.out);
   fs::create_directories(dir);
+  // One calibration per kitchen, as a lab has one calibration.yaml: the AprilTag estimate from
+  // rendered tag views, used for every demonstration of the task.
+  std::vector<Pose> X_BC;
+  for (const sim::Task& t : tasks) {
+    std::string line;
+    X_BC.push_back(sim::CalibrateSimTask(t, robot, dir / "calibration" / t.name, o.calibration_poses,
+                                         o.calibration_seed, &line));
+    std::printf("%s: %s\n", t.name.c_str(), line.c_str());
+    std::fflush(stdout);
+  }
   // Each trial is appended to trials.csv as it finishes: an interrupted study keeps what it measured.
   std::ofstream csv(dir / "trials.csv");
   if (!csv) throw std::runtime_error((dir / "trials.csv").string() + ": cannot be written");
@@ -128,7 +141,7 @@ void RunPriorStudyCommand(const PriorStudyOptions& o) {
   Progress progress("prior trials", static_cast<int>(jobs.size()));
   int done = 0;
   const std::vector<sim::PriorTrial> trials = sim::RunPriorStudy(
-      tasks, robot, ik, jobs, options, o.threads, [&](const sim::PriorTrial& r, const sim::Task& task) {
+      tasks, X_BC, robot, ik, jobs, options, o.threads, [&](const sim::PriorTrial& r, const sim::Task& task) {
         csv << sim::PriorTrialCsvLine(r, task);
         csv.flush();
         progress.Update(++done);
@@ -160,6 +173,11 @@ void AddSimPriorStudyCommand(CLI::App& sim, int* exit_code) {
   cmd->add_option("--robot", o->robot_file,
                   "Robot URDF for every trial instead of the tasks' `robot` (e.g. a gripper variant)")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--calibration-poses", o->calibration_poses,
+                  "Tag views per kitchen for its one calibration (calibration/<task>/)")
+      ->capture_default_str();
+  cmd->add_option("--calibration-seed", o->calibration_seed, "Seed of the tag views")
+      ->check(kSeedValidator)->capture_default_str();
   cmd->add_option("--out", o->out, "Folder for trials.csv, summary.json, summary.md and PNGs")->required();
   cmd->callback([=] {
     RunPriorStudyCommand(*o);

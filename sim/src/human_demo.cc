@@ -193,7 +193,7 @@ std::string TruthYaml(const Task& task, const HumanDemoTruth& t) {
   out.SetDoublePrecision(12);
   out << YAML::Comment("whirl sim human: the truth of a simulated demonstration of " +
                        task.file.filename().string() +
-                       " (docs/simulated-kitchen-human.md); B frame, m, rad, s");
+                       " (docs/simulated-kitchen.md, \"Files\"); B frame, m, rad, s");
   out << YAML::BeginMap;
   out << YAML::Key << "task" << YAML::Value << task.name;
   out << YAML::Key << "hand" << YAML::Value << t.hand;

@@ -21,11 +21,15 @@ std::vector<PriorStudyJob> PriorStudyJobs(int tasks, int seeds, std::uint64_t fi
   return jobs;
 }
 
-std::vector<PriorTrial> RunPriorStudy(const std::vector<Task>& tasks, const twin::RobotModel& robot,
-                                      const twin::StretchIk& ik,
+std::vector<PriorTrial> RunPriorStudy(const std::vector<Task>& tasks, const std::vector<Pose>& X_BC,
+                                      const twin::RobotModel& robot, const twin::StretchIk& ik,
                                       const std::vector<PriorStudyJob>& jobs,
                                       const PriorTrialOptions& options, int threads,
                                       const std::function<void(const PriorTrial&, const Task&)>& on_trial) {
+  if (X_BC.size() != tasks.size()) {
+    throw std::invalid_argument("RunPriorStudy: " + std::to_string(X_BC.size()) + " calibrations for " +
+                                std::to_string(tasks.size()) + " tasks");
+  }
   std::vector<PriorTrial> results(jobs.size());
   std::atomic<std::size_t> next{0};
   std::mutex mutex;
@@ -34,7 +38,7 @@ std::vector<PriorTrial> RunPriorStudy(const std::vector<Task>& tasks, const twin
     for (std::size_t i = next++; i < jobs.size(); i = next++) {
       const Task& task = tasks[jobs[i].task];
       try {
-        PriorTrial r = RunPriorTrial(task, robot, ik, jobs[i].seed, options);
+        PriorTrial r = RunPriorTrial(task, robot, ik, jobs[i].seed, X_BC[jobs[i].task], options);
         std::lock_guard<std::mutex> lock(mutex);
         if (on_trial) on_trial(r, task);
         results[i] = std::move(r);

@@ -11,7 +11,7 @@
 namespace whirl::sim {
 
 PriorTrial RunPriorTrial(const Task& task, const twin::RobotModel& robot,
-                         const twin::StretchIk& ik, std::uint64_t seed,
+                         const twin::StretchIk& ik, std::uint64_t seed, const Pose& X_BC,
                          const PriorTrialOptions& options) {
   PriorTrial trial;
   trial.task = task.name;
@@ -41,8 +41,8 @@ PriorTrial RunPriorTrial(const Task& task, const twin::RobotModel& robot,
       }
       return it->second;
     };
-    trial.prior = prior::ExtractHumanPrior(detections, depth_for_frame, demo.camera(),
-                                    trial.truth.X_BC_written, options.prior);
+    trial.prior =
+        prior::ExtractHumanPrior(detections, depth_for_frame, demo.camera(), X_BC, options.prior);
     trial.prior_ok = true;
   } catch (const std::invalid_argument& e) {
     trial.prior_error = e.what();
@@ -74,8 +74,7 @@ PriorTrial RunPriorTrial(const Task& task, const twin::RobotModel& robot,
   const twin::Trajectory trajectory =
       twin::MakeTrajectory(robot, ik, q_start, prior.psi, options.dry_run.trajectory);
   if (options.screen) {
-    const twin::Scene scene =
-        SimScene(task, robot, truth.X_BC_written, options.dry_run.scene, seed);
+    const twin::Scene scene = SimScene(task, robot, X_BC, options.dry_run.scene, seed);
     const twin::Screen screen(robot, scene, options.dry_run.screen);
     trial.verdict = screen.Check(trajectory);
   } else if (trajectory.ik_failure) {

@@ -13,7 +13,7 @@ SimTask::SimTask(const Task& task, const twin::RobotModel& robot, std::uint64_t 
   if (options.human_video_stride < 1) {
     throw std::invalid_argument("SimTaskOptions: human_video_stride must be >= 1");
   }
-  prior_trial_ = RunPriorTrial(task, robot, ik_, demo_seed, options.prior_trial);
+  prior_trial_ = RunPriorTrial(task, robot, ik_, demo_seed, X_BC_estimated, options.prior_trial);
   if (!prior_trial_.prior_ok) {
     throw std::invalid_argument(task.name + ": no prior from the demonstration (seed " +
                                 std::to_string(demo_seed) + "): " + prior_trial_.prior_error);

@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include "test_tmp.h"
+#include "whirl/sim/setup.h"
+
 namespace whirl::sim {
 namespace {
 
@@ -26,7 +29,10 @@ TEST_P(PriorTrialTest, DemonstrationToOutcome) {
   const Task task = LoadTaskYaml(kSource / "assets/tasks" / GetParam());
   const twin::RobotModel robot = twin::RobotModel::LoadUrdf(task.robot_urdf);
   const twin::StretchIk ik(robot);
-  const PriorTrial trial = RunPriorTrial(task, robot, ik, /*seed=*/1);
+  // The kitchen's one calibration: the AprilTag estimate from 12 rendered tag views.
+  const Pose X_BC = CalibrateSimTask(
+      task, robot, whirl::testing::UniqueTempPath(std::string("prior_trial_") + GetParam()), 12, 0);
+  const PriorTrial trial = RunPriorTrial(task, robot, ik, /*seed=*/1, X_BC);
   ASSERT_TRUE(trial.prior_ok) << trial.prior_error;
   EXPECT_LT(trial.error_interaction_m, 0.04);
   EXPECT_LT(trial.error_mid_m, 0.10);

@@ -1,5 +1,5 @@
 #pragma once
-/// @file `whirl sim prior-study`'s logic (docs/learner.md, "Prior study"): per task and seed, a
+/// @file `whirl sim prior-study`'s logic (docs/simulated-kitchen.md, "The prior study"): per task and seed, a
 /// simulated demonstration → the prior → its waypoints against the truth → Ψ screened and
 /// executed (sim/prior_trial.h), on several threads, each trial handed over as it finishes; then
 /// the trials summarised per task type and per type and split.
@@ -27,11 +27,12 @@ struct PriorStudyJob {
 /// Every task with seeds first_seed .. first_seed + seeds - 1, task by task.
 std::vector<PriorStudyJob> PriorStudyJobs(int tasks, int seeds, std::uint64_t first_seed);
 
-/// Runs the jobs on `threads` threads; `on_trial` (called under a lock, in the order the trials
-/// finish) gets each trial as it is done. Returns the trials in the jobs' order. A trial that
-/// throws stops the study: std::runtime_error naming the task and seed.
-std::vector<PriorTrial> RunPriorStudy(const std::vector<Task>& tasks, const twin::RobotModel& robot,
-                                      const twin::StretchIk& ik,
+/// Runs the jobs on `threads` threads, each task's trials through its kitchen's one calibration
+/// `X_BC[task]`; `on_trial` (called under a lock, in the order the trials finish) gets each trial
+/// as it is done. Returns the trials in the jobs' order. A trial that throws stops the study:
+/// std::runtime_error naming the task and seed.
+std::vector<PriorTrial> RunPriorStudy(const std::vector<Task>& tasks, const std::vector<Pose>& X_BC,
+                                      const twin::RobotModel& robot, const twin::StretchIk& ik,
                                       const std::vector<PriorStudyJob>& jobs,
                                       const PriorTrialOptions& options, int threads,
                                       const std::function<void(const PriorTrial&, const Task&)>& on_trial);

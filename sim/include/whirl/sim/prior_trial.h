@@ -1,9 +1,10 @@
 #pragma once
 /// @file One trial of the human prior in the simulated kitchen (docs/simulated-kitchen.md,
-/// "Prior study"): a simulated demonstration of a task (sim/human_demo.h) → the prior, extracted
-/// exactly as from a real video (detections + depth + camera + the *estimated* calibration) →
-/// its waypoints against the demonstration's truth → Ψ screened in the twin's scene built from a
-/// simulated depth frame → executed in the kitchen's physics → success by the task's criterion.
+/// "The prior study"): a simulated demonstration of a task (sim/human_demo.h) → the prior,
+/// extracted exactly as from a real video (detections + depth + camera + the kitchen's
+/// calibration) → its waypoints against the demonstration's truth → Ψ screened in the twin's
+/// scene built from a simulated depth frame lifted through the same calibration → executed in
+/// the kitchen's physics → success by the task's criterion.
 
 #include <cstdint>
 #include <optional>
@@ -61,9 +62,12 @@ struct PriorTrial {
 };
 
 /// Runs one trial; never throws for a prior that cannot be extracted (recorded in the result).
-/// Throws std::invalid_argument for invalid options.
+/// `X_BC` is the kitchen's one calibration — what a lab's calibration.yaml holds; in the
+/// simulated kitchen the AprilTag estimate (CalibrateSimTask, sim/setup.h): the prior is
+/// extracted through it and the twin's scene lifted through it. Throws std::invalid_argument for
+/// invalid options.
 PriorTrial RunPriorTrial(const Task& task, const twin::RobotModel& robot,
-                         const twin::StretchIk& ik, std::uint64_t seed,
+                         const twin::StretchIk& ik, std::uint64_t seed, const Pose& X_BC,
                          const PriorTrialOptions& options = {});
 
 }  // namespace whirl::sim

@@ -1,10 +1,10 @@
 #pragma once
-/// @file WHIRL in the simulated kitchen (docs/learner.md, "Simulated experiments"): one task's
-/// whole setup — a simulated human demonstration, its prior extracted by the real code (the
-/// prior trial, sim/prior_trial.h, which also executes the prior once: its success is the
-/// "prior" figure), the human video V for Φ, the twin's scene lifted through the *estimated*
-/// calibration, the screen, and the simulated Stretch — owned in one place and handed to the loop
-/// as a WhirlTask.
+/// @file WHIRL in the simulated kitchen (docs/learner.md, "Commands"): one task's whole setup —
+/// a simulated human demonstration, its prior extracted by the real code (the prior trial,
+/// sim/prior_trial.h, which also executes the prior once: its success is the "prior" figure),
+/// the human video V for Φ, the twin's scene, the screen and the robot's mask, all through the
+/// kitchen's one estimated calibration, and the simulated Stretch — owned in one place and
+/// handed to the loop as a WhirlTask.
 
 #include <cstdint>
 #include <memory>
