@@ -9,11 +9,16 @@
 
 namespace whirl::calibration {
 
-std::optional<FloorObservation> FindFloor(const CameraModel& camera, const cv::Mat& depth,
-                                          double depth_m_per_unit, const Eigen::Vector3d& up_C,
-                                          const FloorOptions& options, std::uint64_t seed) {
-  if (depth.type() != CV_16UC1) throw std::invalid_argument("depth frame is not 16-bit");
-  const Eigen::Vector3d up = up_C.normalized();
+namespace {
+
+struct Plane {
+  Eigen::Vector3d n;
+  double d = 0.0;
+};
+
+// The depth frame's points in C, every stride_px-th pixel within max_range_m.
+std::vector<Eigen::Vector3d> DepthPoints(const CameraModel& camera, const cv::Mat& depth,
+                                         double depth_m_per_unit, const FloorOptions& options) {
   std::vector<Eigen::Vector3d> points;
   for (int v = 0; v < depth.rows; v += options.stride_px) {
     for (int u = 0; u < depth.cols; u += options.stride_px) {
@@ -23,8 +28,14 @@ std::optional<FloorObservation> FindFloor(const CameraModel& camera, const cv::M
       if (p) points.push_back(*p);
     }
   }
-  if (static_cast<int>(points.size()) < options.min_inliers) return std::nullopt;
-  // Heights along up; the floor is the lowest height that many points share.
+  return points;
+}
+
+// Heights along up; the floor is the lowest height that many points share: the points within
+// 12 cm of it (empty when no height is shared by enough). `h_floor` is that height.
+std::vector<Eigen::Vector3d> FloorBand(const std::vector<Eigen::Vector3d>& points,
+                                       const Eigen::Vector3d& up, const FloorOptions& options,
+                                       double* h_floor_out) {
   std::vector<double> h(points.size());
   for (size_t i = 0; i < points.size(); ++i) h[i] = up.dot(points[i]);
   const double h_min = *std::min_element(h.begin(), h.end());
@@ -41,19 +52,23 @@ std::optional<FloorObservation> FindFloor(const CameraModel& camera, const cv::M
       break;
     }
   }
-  if (floor_bin < 0) return std::nullopt;
+  if (floor_bin < 0) return {};
   const double h_floor = h_min + (floor_bin + 0.5) * kBin;
+  *h_floor_out = h_floor;
   std::vector<Eigen::Vector3d> candidates;
   for (size_t i = 0; i < points.size(); ++i) {
     if (std::abs(h[i] - h_floor) < 0.12) candidates.push_back(points[i]);
   }
-  if (static_cast<int>(candidates.size()) < options.min_inliers) return std::nullopt;
+  return candidates;
+}
 
-  std::mt19937_64 rng(seed);
+// RANSAC over planes within max_tilt_rad of up (200 draws of three candidates): the plane with
+// the most points within `tolerance`, and their count (-1 when no draw was a plane).
+template <typename Tolerance>
+Plane BestPlane(const std::vector<Eigen::Vector3d>& candidates, const Eigen::Vector3d& up,
+                double h_floor, const FloorOptions& options, const Tolerance& tolerance,
+                std::mt19937_64& rng, int* best_count_out) {
   std::uniform_int_distribution<size_t> pick(0, candidates.size() - 1);
-  auto tolerance = [&](const Eigen::Vector3d& p) {
-    return std::max(0.005, 2.5 * options.noise.SigmaM(p.z(), camera.fx_px));
-  };
   Eigen::Vector3d best_n = up;
   double best_d = -h_floor;
   int best_count = -1;
@@ -75,6 +90,31 @@ std::optional<FloorObservation> FindFloor(const CameraModel& camera, const cv::M
       best_d = d;
     }
   }
+  *best_count_out = best_count;
+  return {best_n, best_d};
+}
+
+}  // namespace
+
+std::optional<FloorObservation> FindFloor(const CameraModel& camera, const cv::Mat& depth,
+                                          double depth_m_per_unit, const Eigen::Vector3d& up_C,
+                                          const FloorOptions& options, std::uint64_t seed) {
+  if (depth.type() != CV_16UC1) throw std::invalid_argument("depth frame is not 16-bit");
+  const Eigen::Vector3d up = up_C.normalized();
+  const std::vector<Eigen::Vector3d> points = DepthPoints(camera, depth, depth_m_per_unit, options);
+  if (static_cast<int>(points.size()) < options.min_inliers) return std::nullopt;
+  double h_floor = 0.0;
+  const std::vector<Eigen::Vector3d> candidates = FloorBand(points, up, options, &h_floor);
+  if (static_cast<int>(candidates.size()) < options.min_inliers) return std::nullopt;
+
+  std::mt19937_64 rng(seed);
+  auto tolerance = [&](const Eigen::Vector3d& p) {
+    return std::max(0.005, 2.5 * options.noise.SigmaM(p.z(), camera.fx_px));
+  };
+  int best_count = -1;
+  const Plane best = BestPlane(candidates, up, h_floor, options, tolerance, rng, &best_count);
+  Eigen::Vector3d best_n = best.n;
+  double best_d = best.d;
   if (best_count < options.min_inliers) return std::nullopt;
   // Weighted least-squares refinement on the inliers (weights 1/sigma^2 of the depth model, so
   // that the noisy far field, where walls meet the floor within the tolerance, counts little).

@@ -187,27 +187,8 @@ std::string MovableJoints(const twin::RobotModel& model) {
   return names.empty() ? "none" : names;
 }
 
-Task Load(const fs::path& path, const twin::RobotModel* given_robot,
-          std::map<std::string, twin::RobotModel>* robot_cache) {
-  const std::string file = path.string();
-  std::error_code ec;
-  if (fs::is_directory(path, ec))
-    throw std::invalid_argument(file + ": is a folder, not a task file");
-  const YAML::Node root = LoadYamlDocument(path);
-  const Reader r(file);
-  if (!root.IsMap())
-    throw std::invalid_argument(file + ": not a task file (a YAML mapping of fields)");
-  r.OnlyKeys(root, "", kFields);
-
-  Task task;
-  task.file = path;
-  task.name = path.stem().string();
-  if (root["description"]) task.description = r.String(root["description"], "description");
-  task.type = ReadType(r, r.Require(root, "type", "type"));
-  task.split =
-      ParseSplit(r.String(r.Require(root, "split", "split"), "split"), file + ": field 'split' ");
-
-  // The kitchen, its object joint and handle.
+// The kitchen, its object joint and handle: the joint's index in the kitchen.
+int ReadKitchen(const YAML::Node& root, const Reader& r, Task& task) {
   task.kitchen_urdf = r.ResolvePath(r.Require(root, "kitchen", "kitchen"), "kitchen");
   try {
     task.kitchen = twin::RobotModel::LoadUrdf(task.kitchen_urdf);
@@ -263,7 +244,11 @@ Task Load(const fs::path& path, const twin::RobotModel* given_robot,
                               "middle of the part the hand closes on");
   }
 
-  // Goal, start and success.
+  return joint_index;
+}
+
+// Goal, start and success.
+void ReadGoal(const YAML::Node& root, const Reader& r, const twin::Joint& joint, Task& task) {
   const std::string goal = r.String(r.Require(root, "goal", "goal"), "goal");
   if (goal == "open")
     task.goal = TaskGoal::kOpen;
@@ -298,28 +283,32 @@ Task Load(const fs::path& path, const twin::RobotModel* given_robot,
                joint.name + "' to " + FormatNumber(reached) + " " + Unit(joint) +
                ", outside its limits " + limits);
   }
-  // The joint's axis in W, at the start: drawers slide and dishwashers turn about horizontal
-  // axes, doors about vertical ones.
-  {
-    const std::vector<Pose> X_WL =
-        kitchen.ForwardKinematics(KitchenPositions(task, task.object_start));
-    const Eigen::Vector3d axis_W = X_WL[joint.child_link].linear() * joint.axis;
-    const double tilt = std::acos(std::min(1.0, std::abs(axis_W.z())));  // from vertical
-    const bool vertical = tilt <= kAxisTolerance_rad;
-    const bool horizontal = std::abs(M_PI / 2 - tilt) <= kAxisTolerance_rad;
-    const bool wants_vertical = task.type == TaskType::kDoor;
-    if (wants_vertical ? !vertical : !horizontal) {
-      r.Fail("object_joint", "'" + joint.name + "' has its axis " +
-                                 FormatNumber(tilt * 180 / M_PI) +
-                                 " degrees from the vertical of W; a " + ToString(task.type) +
-                                 (task.type == TaskType::kDrawer ? " slides along a horizontal axis"
-                                  : wants_vertical               ? " turns about a vertical axis"
-                                                   : " turns about a horizontal axis") +
-                                 " (within 5 degrees)");
-    }
-  }
+}
 
-  // Where the robot and the camera are.
+// The joint's axis in W, at the start: drawers slide and dishwashers turn about horizontal
+// axes, doors about vertical ones.
+void CheckAxis(const Reader& r, const twin::Joint& joint, const Task& task) {
+  const twin::RobotModel& kitchen = task.kitchen;
+  const std::vector<Pose> X_WL =
+      kitchen.ForwardKinematics(KitchenPositions(task, task.object_start));
+  const Eigen::Vector3d axis_W = X_WL[joint.child_link].linear() * joint.axis;
+  const double tilt = std::acos(std::min(1.0, std::abs(axis_W.z())));  // from vertical
+  const bool vertical = tilt <= kAxisTolerance_rad;
+  const bool horizontal = std::abs(M_PI / 2 - tilt) <= kAxisTolerance_rad;
+  const bool wants_vertical = task.type == TaskType::kDoor;
+  if (wants_vertical ? !vertical : !horizontal) {
+    r.Fail("object_joint", "'" + joint.name + "' has its axis " +
+                               FormatNumber(tilt * 180 / M_PI) +
+                               " degrees from the vertical of W; a " + ToString(task.type) +
+                               (task.type == TaskType::kDrawer ? " slides along a horizontal axis"
+                                : wants_vertical               ? " turns about a vertical axis"
+                                                 : " turns about a horizontal axis") +
+                               " (within 5 degrees)");
+  }
+}
+
+// Where the robot and the camera are.
+void ReadPlacement(const YAML::Node& root, const Reader& r, Task& task) {
   task.X_WB = r.ReadPose(root, "X_WB");
   if (std::abs(task.X_WB.translation().z()) > kFloorTolerance_m ||
       std::acos(std::min(1.0, task.X_WB.linear()(2, 2))) > kUprightTolerance_rad) {
@@ -342,7 +331,12 @@ Task Load(const fs::path& path, const twin::RobotModel* given_robot,
     r.Fail("camera", "must be a path to a camera_info YAML or a mapping of intrinsics");
   }
 
-  // The robot's start posture.
+}
+
+// The robot (loaded once per file in `robot_cache` unless given) and its start posture.
+void ReadStartPosture(const YAML::Node& root, const Reader& r, const twin::RobotModel* given_robot,
+                      std::map<std::string, twin::RobotModel>* robot_cache, Task& task) {
+  const std::string file = task.file.string();
   task.robot_urdf = r.ResolvePath(r.Require(root, "robot", "robot"), "robot");
   const twin::RobotModel* robot = given_robot;
   if (robot == nullptr) {
@@ -376,7 +370,10 @@ Task Load(const fs::path& path, const twin::RobotModel* given_robot,
   robot->PositionsFromMap(task.start_posture, robot->ZeroPositions(),
                           file + ": field 'start_posture'");
 
-  // The simulated demonstration.
+}
+
+// The simulated demonstration (optional).
+void ReadDemo(const YAML::Node& root, const Reader& r, Task& task) {
   if (const YAML::Node demo = root["demo"]) {
     r.RequireMap(demo, "demo");
     r.OnlyKeys(demo, "demo", {"hand", "duration_s", "seed"});
@@ -400,6 +397,35 @@ Task Load(const fs::path& path, const twin::RobotModel* given_robot,
       task.demo.seed = std::stoull(s);
     }
   }
+}
+
+Task Load(const fs::path& path, const twin::RobotModel* given_robot,
+          std::map<std::string, twin::RobotModel>* robot_cache) {
+  const std::string file = path.string();
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw std::invalid_argument(file + ": is a folder, not a task file");
+  const YAML::Node root = LoadYamlDocument(path);
+  const Reader r(file);
+  if (!root.IsMap())
+    throw std::invalid_argument(file + ": not a task file (a YAML mapping of fields)");
+  r.OnlyKeys(root, "", kFields);
+
+  Task task;
+  task.file = path;
+  task.name = path.stem().string();
+  if (root["description"]) task.description = r.String(root["description"], "description");
+  task.type = ReadType(r, r.Require(root, "type", "type"));
+  task.split =
+      ParseSplit(r.String(r.Require(root, "split", "split"), "split"), file + ": field 'split' ");
+
+  const int joint_index = ReadKitchen(root, r, task);
+  const twin::Joint& joint = task.kitchen.joints()[joint_index];
+  ReadGoal(root, r, joint, task);
+  CheckAxis(r, joint, task);
+  ReadPlacement(root, r, task);
+  ReadStartPosture(root, r, given_robot, robot_cache, task);
+  ReadDemo(root, r, task);
   return task;
 }
 
