@@ -528,7 +528,7 @@ TEST_F(StretchTest, JointsLimitsAndSpeeds) {
   EXPECT_EQ(robot_.ZeroPositions(), Eigen::VectorXd::Zero(7));
 }
 
-TEST_F(StretchTest, GraspCentreAtZeroFromStretchMd) {
+TEST_F(StretchTest, GraspCentreAtZeroFromThePublishedGeometry) {
   const Eigen::VectorXd q = robot_.ZeroPositions();
   // Lift carriage: mast at (-0.067, 0.135, 0.0284) on the base, joint_lift 0.037 back and 0.167
   // up the mast (published: assets/stretch/README.md, "Where each number comes from").

@@ -31,10 +31,10 @@ struct SimulatedRobotOptions {
   bool IsValid(std::string* why) const;
 };
 
-/// The simulated Stretch in the task's simulated kitchen: Bullet physics (twin/physics.h) and the
-/// kitchen camera (twin/sim_view.h). Each Execute starts from the kitchen closed (object_start)
+/// The simulated Stretch in the task's simulated kitchen: Bullet physics (sim/physics.h) and the
+/// kitchen camera (sim/kitchen_view.h). Each Execute starts from the kitchen closed (object_start)
 /// and the robot at the task's start posture, and follows the trajectory with the execution
-/// error of twin/execution_error.h. Deterministic: the frames' noise comes from
+/// error of sim/execution_error.h. Deterministic: the frames' noise comes from
 /// (options.rgbd.seed, episode_seed, frame), the execution error from (options.execution.seed,
 /// episode_seed).
 class SimulatedRobot : public twin::Robot, public twin::SuccessJudge {
