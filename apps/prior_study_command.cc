@@ -51,10 +51,8 @@ void PrintSummary(const std::map<std::string, sim::PriorStudyGroup>& groups) {
   std::printf("%-18s %6s %6s  %-28s %8s %8s %8s %8s\n", "tasks", "trials", "priors", "median err int/mid/end/all cm",
               "p90 cm", "screened", "grasped", "success");
   for (const auto& [key, g] : groups) {
-    char line[256];
-    std::snprintf(line, sizeof(line), "%.1f / %.1f / %.1f / %.1f", 100 * Median(g.e_int), 100 * Median(g.e_mid),
-                  100 * Median(g.e_end), 100 * Median(g.e_all));
-    std::printf("%-18s %6d %6d  %-28s %8.1f %8d %8d %7.0f%%\n", key.c_str(), g.trials, g.priors, line,
+    std::printf("%-18s %6d %6d  %-28s %8.1f %8d %8d %7.0f%%\n", key.c_str(), g.trials, g.priors,
+                g.MedianErrorsCm().c_str(),
                 100 * Percentile(g.e_all, 0.9), g.screened_out, g.grasped, 100 * g.success_rate());
   }
 }

@@ -146,16 +146,21 @@ nlohmann::json PriorStudySummaryJson(const std::map<std::string, PriorStudyGroup
   return summary;
 }
 
+std::string PriorStudyGroup::MedianErrorsCm() const {
+  char errors[128];
+  std::snprintf(errors, sizeof(errors), "%.1f / %.1f / %.1f / %.1f", 100 * Median(e_int),
+                100 * Median(e_mid), 100 * Median(e_end), 100 * Median(e_all));
+  return errors;
+}
+
 std::string PriorStudySummaryMarkdown(const std::map<std::string, PriorStudyGroup>& groups) {
   std::ostringstream md;
   md << "| tasks | trials | priors | median error w_int / w_mid / w_end / all (cm) | 90th pct all (cm) | screened out | "
         "grasped | success rate |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& [key, g] : groups) {
-    char errors[128], p90[32];
-    std::snprintf(errors, sizeof(errors), "%.1f / %.1f / %.1f / %.1f", 100 * Median(g.e_int),
-                  100 * Median(g.e_mid), 100 * Median(g.e_end), 100 * Median(g.e_all));
+    char p90[32];
     std::snprintf(p90, sizeof(p90), "%.1f", 100 * Percentile(g.e_all, 0.9));
-    md << "| " << key << " | " << g.trials << " | " << g.priors << " | " << errors << " | " << p90
+    md << "| " << key << " | " << g.trials << " | " << g.priors << " | " << g.MedianErrorsCm() << " | " << p90
        << " | " << g.screened_out << " | " << g.grasped << " | "
        << static_cast<int>(std::lround(100 * g.success_rate())) << " % |\n";
   }

@@ -30,8 +30,9 @@ TEST_P(PriorTrialTest, DemonstrationToOutcome) {
   const twin::RobotModel robot = twin::RobotModel::LoadUrdf(task.robot_urdf);
   const twin::StretchIk ik(robot);
   // The kitchen's one calibration: the AprilTag estimate from 12 rendered tag views.
-  const Pose X_BC = CalibrateSimTask(
-      task, robot, whirl::testing::UniqueTempPath(std::string("prior_trial_") + GetParam()), 12, 0);
+  const auto calibration_dir = whirl::testing::UniqueTempPath(std::string("prior_trial_") + GetParam());
+  const Pose X_BC = CalibrateSimTask(task, robot, calibration_dir, 12, 0);
+  std::filesystem::remove_all(calibration_dir);
   const PriorTrial trial = RunPriorTrial(task, robot, ik, /*seed=*/1, X_BC);
   ASSERT_TRUE(trial.prior_ok) << trial.prior_error;
   EXPECT_LT(trial.error_interaction_m, 0.04);

@@ -49,6 +49,9 @@ struct PriorStudyGroup {
   /// How each trial ended: "no prior", the screen's reason, "success", "grasp <end>", ...
   std::map<std::string, int> reasons;
   double success_rate() const { return trials ? static_cast<double>(successes) / trials : 0.0; }
+  /// "w_int / w_mid / w_end / all" median errors in cm, one decimal: the summary's and the
+  /// command's column.
+  std::string MedianErrorsCm() const;
 };
 /// Groups "drawer", "drawer/train", ...: every trial counted in its type's and its type/split's.
 std::map<std::string, PriorStudyGroup> SummarisePriorStudy(const std::vector<Task>& tasks,
