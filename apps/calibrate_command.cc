@@ -15,8 +15,9 @@
 #include "progress.h"
 #include "whirl/calibration/camera_to_base.h"
 #include "whirl/calibration/dataset.h"
-#include "whirl/calibration/synthetic_dataset.h"
 #include "whirl/calibration/tag_detector.h"
+#include "whirl/sim/calibration_views.h"
+#include "whirl/sim/task.h"
 
 namespace whirl::apps {
 namespace {
@@ -173,7 +174,7 @@ void RunSolve(const fs::path& dataset_dir, const fs::path& out, const SolverOpti
               r.stddev_rotation_rad.y() * kDeg, r.stddev_rotation_rad.z() * kDeg);
   PrintPose("X_MT", r.X_MT);
   if (!ground_truth.empty()) {
-    const Pose X_BC_true = LoadGroundTruthX_BC(ground_truth);
+    const Pose X_BC_true = sim::LoadGroundTruthX_BC(ground_truth);
     const Eigen::Vector3d et = r.X_BC.translation() - X_BC_true.translation();
     const double er = RotationAngleBetween(r.X_BC.linear(), X_BC_true.linear());
     std::printf("error against %s: translation [%.2f, %.2f, %.2f] mm (|%.2f| mm), rotation %.3f deg\n",
@@ -388,9 +389,12 @@ void AddCalibrateDetect(CLI::App& cal, int* exit_code) {
 
 void AddCalibrateSynth(CLI::App& cal, int* exit_code) {
   CLI::App* cmd = cal.add_subcommand(
-      "synth", "Write a synthetic dataset with ground truth (D415-like camera, Stretch-like poses)");
+      "synth", "Write a synthetic dataset with ground truth: the simulated D415 and the URDF Stretch "
+               "in a simulated kitchen, the set-up drawn per camera seed");
   auto out = std::make_shared<std::string>();
-  auto o = std::make_shared<SyntheticDatasetOptions>();
+  auto task = std::make_shared<std::string>(std::string(WHIRL_ASSETS_DIR) + "/tasks/drawer_a.yaml");
+  auto o = std::make_shared<sim::CalibrationViewOptions>();
+  auto setup = std::make_shared<sim::CalibrationSetupDraw>();
   auto camera_seed = std::make_shared<std::int64_t>(-1);
   auto seed = std::make_shared<std::int64_t>(0);
   auto motion = std::make_shared<std::string>("dex");
@@ -399,12 +403,14 @@ void AddCalibrateSynth(CLI::App& cal, int* exit_code) {
   auto shift = std::make_shared<std::string>("0,0,0");
   auto family = std::make_shared<std::string>("tag36h11");
   cmd->add_option("--out", *out, "Dataset folder to write")->required();
+  cmd->add_option("--task", *task, "Task YAML whose kitchen, robot placement and camera the set-up is drawn around")
+      ->check(CLI::ExistingFile)->capture_default_str();
   cmd->add_option("--seed", *seed, "Seed of the poses and the noise")
       ->check(kSeedValidator)->capture_default_str();
   cmd->add_option("--camera-seed", *camera_seed,
-                  "Seed of the camera placement, intrinsics and tag mount (default: --seed)")
+                  "Seed of the set-up: camera intrinsics and placement, tag mount, depth scale "
+                  "(default: --seed)")
       ->check(kSeedValidator);
-  cmd->add_option("--noise-px", o->corner_noise_px, "1σ corner noise (px)")->capture_default_str();
   cmd->add_option("--poses", o->poses, "Number of robot poses")->capture_default_str();
   cmd->add_option("--motion", *motion,
                   "dex: lift, arm, base, wrist yaw, pitch, roll; yaw: no wrist pitch or roll")
@@ -415,7 +421,7 @@ void AddCalibrateSynth(CLI::App& cal, int* exit_code) {
   cmd->add_option("--joint-noise-mm", *joint_noise_mm,
                   "1σ error of the robot's reported joints (mm; rad scaled by 0.25 m)")
       ->capture_default_str();
-  cmd->add_option("--depth-scale-error", o->depth_scale_error_stddev,
+  cmd->add_option("--depth-scale-error", setup->depth_scale_error_stddev,
                   "1σ of the depth camera's systematic scale error (0.001 = 0.1 %)")
       ->capture_default_str();
   cmd->add_option("--shift-camera-mm", *shift, "Move the camera by dx,dy,dz in B (mm)")
@@ -423,20 +429,22 @@ void AddCalibrateSynth(CLI::App& cal, int* exit_code) {
   cmd->add_option("--family", *family, "tag36h11 or tagStandard41h12")->capture_default_str();
   cmd->add_option("--tag-size", o->tag_size_m, "Edge of the black square (m)")->capture_default_str();
   cmd->callback([=] {
-    SyntheticDatasetOptions opt = *o;
-    if (*seed < 0) throw std::invalid_argument("--seed must be >= 0");
+    sim::CalibrationViewOptions opt = *o;
     opt.seed = static_cast<std::uint64_t>(*seed);
-    opt.camera_seed = *camera_seed >= 0 ? static_cast<std::uint64_t>(*camera_seed) : opt.seed;
-    opt.motion = *motion == "dex" ? SyntheticMotion::kDexWrist : SyntheticMotion::kYawOnly;
+    opt.setup = *setup;
+    opt.setup->seed = *camera_seed >= 0 ? static_cast<std::uint64_t>(*camera_seed) : opt.seed;
+    opt.motion = *motion == "dex" ? sim::CalibrationMotion::kDexWrist : sim::CalibrationMotion::kYawOnly;
     opt.depth = !*no_depth;
     opt.joint_noise_m = *joint_noise_mm / 1e3;
     opt.camera_shift_m = ParseTriple(*shift, "--shift-camera-mm") / 1e3;
     opt.family = ParseTagFamily(*family);
-    std::fprintf(stderr, "rendering %d frames...\n", opt.poses);
-    const SyntheticDataset ds = GenerateSyntheticDataset(opt);
-    WriteSyntheticDataset(ds, *out);
-    PrintPose("true X_BC", ds.X_BC);
-    std::printf("wrote %zu frames to %s (ground truth in ground_truth.yaml)\n", ds.frames.size(),
+    const sim::Task t = sim::LoadTaskYaml(*task);
+    const twin::RobotModel robot = twin::RobotModel::LoadUrdf(t.robot_urdf);
+    std::fprintf(stderr, "rendering %d frames in %s...\n", opt.poses, t.name.c_str());
+    const sim::CalibrationViews views = sim::RenderCalibrationViews(t, robot, opt);
+    sim::WriteCalibrationViews(views, *out, "`whirl calibrate synth` in " + t.file.filename().string());
+    PrintPose("true X_BC", views.X_BC);
+    std::printf("wrote %zu frames to %s (ground truth in ground_truth.yaml)\n", views.frames.size(),
                 out->c_str());
     *exit_code = 0;
   });

@@ -79,7 +79,7 @@ void AddSimCalibrationCommand(CLI::App& sim, int* exit_code) {
       "calibration", "Render tag views of the Stretch's gripper as a calibration dataset (with ground truth)");
   auto task = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
-  auto options = std::make_shared<sim::SimCalibrationOptions>();
+  auto options = std::make_shared<sim::CalibrationViewOptions>();
   auto no_depth = std::make_shared<bool>(false);
   cmd->add_option("--task", *task, "Task YAML (assets/tasks/*.yaml): kitchen, camera, robot placement")
       ->required()
@@ -93,14 +93,15 @@ void AddSimCalibrationCommand(CLI::App& sim, int* exit_code) {
   cmd->callback([=] {
     const sim::Task t = sim::LoadTaskYaml(*task);
     const twin::RobotModel robot = twin::RobotModel::LoadUrdf(t.robot_urdf);
-    sim::SimCalibrationOptions o = *options;
+    sim::CalibrationViewOptions o = *options;
     o.depth = !*no_depth;
     std::fprintf(stderr, "rendering %d tag views in %s...\n", o.poses, t.name.c_str());
-    const sim::SimCalibrationTruth truth = sim::WriteSimCalibrationDataset(t, robot, o, *out);
+    const sim::CalibrationViews truth = sim::RenderCalibrationViews(t, robot, o);
+    sim::WriteCalibrationViews(truth, *out, "`whirl sim calibration` for " + t.file.filename().string());
     const Eigen::Vector3d p = truth.X_BC.translation();
-    std::printf("wrote %d frames (%d poses drawn) to %s; true X_BC translation [%.4f, %.4f, %.4f] m "
+    std::printf("wrote %zu frames (%d poses drawn) to %s; true X_BC translation [%.4f, %.4f, %.4f] m "
                 "(ground_truth.yaml)\n",
-                truth.frames, truth.attempts, out->c_str(), p.x(), p.y(), p.z());
+                truth.frames.size(), truth.attempts, out->c_str(), p.x(), p.y(), p.z());
     *exit_code = 0;
   });
 }

@@ -2,19 +2,21 @@
 # accuracy. Run from the build tree: bench/bench_hand_eye, bench/bench_tag_detection.
 
 add_executable(bench_hand_eye bench_hand_eye.cc)
-target_link_libraries(bench_hand_eye PRIVATE whirl::calibration opencv_core opencv_calib3d
+target_link_libraries(bench_hand_eye PRIVATE whirl::calibration whirl::sim opencv_core opencv_calib3d
                                              CLI11::CLI11)
+target_compile_definitions(bench_hand_eye PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_tag_detection bench_tag_detection.cc)
-target_link_libraries(bench_tag_detection PRIVATE whirl::calibration opencv_core opencv_imgproc
+target_link_libraries(bench_tag_detection PRIVATE whirl::calibration whirl::sim opencv_core opencv_imgproc
                                                   apriltag::apriltag apriltag::apriltag-utils
                                                   benchmark::benchmark)
+target_compile_definitions(bench_tag_detection PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_lifting bench_lifting.cc)
 target_link_libraries(bench_lifting PRIVATE whirl::calibration benchmark::benchmark opencv_core)
 
 add_executable(bench_screen bench_screen.cc)
-target_link_libraries(bench_screen PRIVATE whirl::twin whirl::calibration benchmark::benchmark)
+target_link_libraries(bench_screen PRIVATE whirl::twin whirl::calibration whirl::sim benchmark::benchmark)
 target_compile_definitions(bench_screen PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_rgbd bench_rgbd.cc)
@@ -36,7 +38,7 @@ find_package(fcl QUIET)
 find_package(octomap QUIET)
 if(fcl_FOUND AND octomap_FOUND)
   add_executable(bench_screen_fcl bench_screen_fcl.cc)
-  target_link_libraries(bench_screen_fcl PRIVATE whirl::twin whirl::calibration fcl ${OCTOMAP_LIBRARIES})
+  target_link_libraries(bench_screen_fcl PRIVATE whirl::twin whirl::calibration whirl::sim fcl ${OCTOMAP_LIBRARIES})
   target_include_directories(bench_screen_fcl SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
   target_compile_definitions(bench_screen_fcl PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 else()

@@ -33,9 +33,9 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "whirl/calibration/camera_to_base.h"
-#include "whirl/calibration/synthetic_dataset.h"
 #include "whirl/calibration/tag_detector.h"
 #include "whirl/common/pose.h"
+#include "../tests/calibration/views.h"
 
 namespace {
 
@@ -46,20 +46,19 @@ using whirl::calibration::CalibrationResult;
 using whirl::calibration::FrameObservation;
 using whirl::calibration::FrameReport;
 using whirl::Pose;
-using whirl::calibration::SyntheticDataset;
-using whirl::calibration::SyntheticDatasetOptions;
-using whirl::calibration::SyntheticMotion;
+using whirl::sim::CalibrationMotion;
+using whirl::sim::CalibrationViews;
 
 /// A kind of calibration data: how the robot moves and whether depth frames (the floor) are given.
 struct DataKind {
   std::string name;
-  SyntheticMotion motion;
+  CalibrationMotion motion;
   bool depth;
 };
 
 /// One dataset's detected frames, with the ground truth.
 struct Observed {
-  SyntheticDataset dataset;
+  CalibrationViews dataset;
   std::vector<FrameObservation> observations;
   std::vector<FrameReport> rejected;
   /// Per observation, the rotation error (deg) of the single-frame tag pose X_CT that the OpenCV
@@ -172,13 +171,11 @@ std::vector<Method> Methods() {
 
 /// Generates a dataset and detects the tag in every frame, as `whirl calibrate` would.
 Observed Observe(const DataKind& kind, std::uint64_t seed) {
-  SyntheticDatasetOptions options;
-  options.seed = seed;
-  options.camera_seed = seed;
+  whirl::sim::CalibrationViewOptions options = whirl::testing::DrawnSetUp(seed, seed);
   options.motion = kind.motion;
   options.depth = kind.depth;
   Observed o;
-  o.dataset = whirl::calibration::GenerateSyntheticDataset(options);
+  o.dataset = whirl::testing::RenderViews(options);
   whirl::calibration::TagDetectorOptions detector_options;
   detector_options.family = o.dataset.tag.family;
   whirl::calibration::TagDetector detector(detector_options);
@@ -186,7 +183,7 @@ Observed Observe(const DataKind& kind, std::uint64_t seed) {
     const auto& frame = o.dataset.frames[i];
     FrameReport rejection;
     auto obs = whirl::calibration::ObserveFrame(
-        frame.image_bgr, frame.depth_mm, frame.X_BM, static_cast<int>(i),
+        frame.colour_bgr, frame.depth_mm, frame.X_BM, static_cast<int>(i),
         "frame " + std::to_string(i), o.dataset.camera, o.dataset.tag, detector, &rejection);
     if (obs) {
       const Pose X_CT_true = o.dataset.X_BC.inverse() * frame.X_BM_true * o.dataset.X_MT;
@@ -277,8 +274,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
-  const std::vector<DataKind> kinds = {{"dex", SyntheticMotion::kDexWrist, false},
-                                       {"yaw+floor", SyntheticMotion::kYawOnly, true}};
+  const std::vector<DataKind> kinds = {{"dex", CalibrationMotion::kDexWrist, false},
+                                       {"yaw+floor", CalibrationMotion::kYawOnly, true}};
   const std::vector<Method> methods = Methods();
   // trials[kind][method][seed]
   std::vector<std::vector<std::vector<Trial>>> trials(

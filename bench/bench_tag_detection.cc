@@ -23,9 +23,10 @@ extern "C" {
 }
 
 #include "whirl/calibration/camera_model.h"
-#include "whirl/calibration/synthetic_dataset.h"
 #include "whirl/calibration/tag_detector.h"
 #include "whirl/common/pose.h"
+#include "whirl/sim/tag_image.h"
+#include "../tests/calibration/views.h"
 
 namespace {
 
@@ -45,12 +46,11 @@ struct Frames {
 
 const Frames& BenchmarkFrames() {
   static const Frames frames = [] {
-    const auto dataset =
-        whirl::calibration::GenerateSyntheticDataset(whirl::calibration::SyntheticDatasetOptions{});
+    const auto dataset = whirl::testing::RenderViews(whirl::testing::DrawnSetUp(0, 0));
     Frames f{dataset.camera, dataset.tag.size_m, {}};
     for (const auto& frame : dataset.frames) {
       cv::Mat gray;
-      cv::cvtColor(frame.image_bgr, gray, cv::COLOR_BGR2GRAY);
+      cv::cvtColor(frame.colour_bgr, gray, cv::COLOR_BGR2GRAY);
       f.gray.push_back(gray);
     }
     return f;
@@ -192,7 +192,7 @@ void PrintCornerAccuracy(const CameraModel& camera, const std::vector<Pose>& pos
     std::array<Eigen::Vector2d, 4> corners_px;
     for (int k = 0; k < 4; ++k) corners_px[k] = *camera.Project(X_CT * corners_T[k]);
     cv::Mat image(camera.height_px, camera.width_px, CV_8UC1, cv::Scalar(128));
-    whirl::calibration::RenderTag(camera, family, id, corners_px, image);
+    whirl::sim::RenderTagImage(camera, family, id, corners_px, image);
     for (const TagDetection& d : detector.Detect(image)) {
       if (d.id != id) continue;
       ++detected;

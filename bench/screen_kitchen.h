@@ -1,6 +1,6 @@
 #pragma once
 // The screen's benchmark scene, shared by bench_screen and bench_screen_fcl so both measure the
-// same thing: a 640x480 depth frame of the synthetic kitchen lifted into B and voxelised at 2 cm,
+// same thing: a 640x480 depth frame of simulated kitchen A (the calibration views' first frame) lifted into B and voxelised at 2 cm,
 // the default Stretch at lift 0.6 m, arm 0.1 m, and the trajectories of 30 residuals (seed 1)
 // drawn around a drawer-like prior, every step of which is a configuration to check.
 
@@ -10,7 +10,7 @@
 #include <random>
 
 #include "whirl/calibration/depth_lifting.h"
-#include "whirl/calibration/synthetic_dataset.h"
+#include "../tests/calibration/views.h"
 #include "whirl/twin/screen.h"
 
 namespace whirl::bench {
@@ -28,9 +28,9 @@ struct ScreenKitchen {
   std::vector<Eigen::Vector3d> step_w_int;
 
   ScreenKitchen() {
-    calibration::SyntheticDatasetOptions o;
+    sim::CalibrationViewOptions o = testing::DrawnSetUp(0, 0);
     o.poses = 3;
-    const auto ds = calibration::GenerateSyntheticDataset(o);
+    const auto ds = testing::RenderViews(o);
     cloud = calibration::DepthLifter(ds.camera).Lift(ds.frames[0].depth_mm, ds.X_BC);
     q0 = robot.ZeroPositions();
     q0[robot.joints()[robot.JointIndex("joint_lift")].q_index] = 0.6;

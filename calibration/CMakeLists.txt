@@ -10,7 +10,7 @@ add_library(whirl_calibration
   src/observability.cc
   src/point_cloud_io.cc
   src/solver_report.cc
-  src/synthetic_dataset.cc
+  src/tag_bitmap.cc
   src/tag_detector.cc
   src/yaml_util.cc
 )

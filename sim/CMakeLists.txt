@@ -22,6 +22,7 @@ add_library(whirl_sim
   src/sim_task.cc
   src/simulated_robot.cc
   src/study.cc
+  src/tag_image.cc
   src/task.cc
 )
 add_library(whirl::sim ALIAS whirl_sim)

@@ -38,10 +38,11 @@ add_executable(calibration_tests
   calibration/depth_lifting_test.cc
   calibration/floor_test.cc
   calibration/point_cloud_io_test.cc
-  calibration/synthetic_dataset_test.cc
   calibration/tag_detector_test.cc
 )
-target_link_libraries(calibration_tests PRIVATE whirl::calibration GTest::gtest_main
+# The solver's tests take their data from the one calibration-view generator, the simulator's
+# (tests only: the calibration module itself never links whirl::sim).
+target_link_libraries(calibration_tests PRIVATE whirl::calibration whirl::sim GTest::gtest_main
                                                 opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_compile_definitions(calibration_tests PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(calibration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

@@ -6,7 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "whirl/calibration/synthetic_dataset.h"
+#include "whirl/calibration/tag_bitmap.h"
 
 namespace whirl::sim {
 namespace {
@@ -118,11 +118,12 @@ RgbdFrame SimulatedRgbdCamera::Render(const std::vector<twin::RenderShape>& shap
     for (int u = 0; u < W; ++u) {
       const int s = renderer_.SourceIndex(u, v);
       if (s < 0) continue;
-      double z = ideal.z_m[s];
-      if (!std::isfinite(z)) continue;
+      const double z_true = ideal.z_m[s];
+      if (!std::isfinite(z_true)) continue;
+      double z = z_true * options.depth_scale;
       if (options.depth_noise) {
         if (u < band || U(rng) < options.dropout_fraction) continue;
-        z += options.noise.SigmaM(z, camera.fx_px) * N(rng);
+        z += options.noise.SigmaM(z_true, camera.fx_px) * N(rng);
       }
       if (z < options.min_depth_m || z > options.max_depth_m) continue;
       out.depth_mm.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::lround(z * 1000.0));

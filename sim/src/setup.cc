@@ -12,13 +12,13 @@ namespace whirl::sim {
 
 namespace fs = std::filesystem;
 
-Pose CalibrateSimTask(const Task& task, const twin::RobotModel& robot,
-                                   const fs::path& dir, int poses, std::uint64_t seed,
-                                   std::string* line) {
-  SimCalibrationOptions o;
+Pose CalibrateSimTask(const Task& task, const twin::RobotModel& robot, const fs::path& dir,
+                      int poses, std::uint64_t seed, std::string* line) {
+  CalibrationViewOptions o;
   o.poses = poses;
   o.seed = seed;
-  const SimCalibrationTruth truth = WriteSimCalibrationDataset(task, robot, o, dir);
+  const CalibrationViews truth = RenderCalibrationViews(task, robot, o);
+  WriteCalibrationViews(truth, dir, "`whirl sim calibration` for " + task.file.filename().string());
   const calibration::CalibrationResult r =
       calibration::SolveDataset(calibration::LoadCalibrationDataset(dir));
   calibration::SaveCalibrationYaml(r, dir / "calibration.yaml");

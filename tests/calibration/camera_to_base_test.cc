@@ -8,7 +8,7 @@
 
 #include "test_tmp.h"
 
-#include "whirl/calibration/synthetic_dataset.h"
+#include "views.h"
 #include "whirl/common/statistics.h"
 
 namespace whirl::calibration {
@@ -17,19 +17,19 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 
 struct ObservedRun {
-  SyntheticDataset truth;
+  sim::CalibrationViews truth;
   std::vector<FrameObservation> observations;
   std::vector<FrameReport> rejected;
 };
 
 // Renders a dataset and detects the tag in it, as `calibrate solve` does from files.
-ObservedRun Observe(const SyntheticDatasetOptions& options) {
-  ObservedRun run{GenerateSyntheticDataset(options), {}, {}};
+ObservedRun Observe(const sim::CalibrationViewOptions& options) {
+  ObservedRun run{whirl::testing::RenderViews(options), {}, {}};
   TagDetector detector;
   for (size_t i = 0; i < run.truth.frames.size(); ++i) {
-    const SyntheticFrame& f = run.truth.frames[i];
+    const sim::CalibrationView& f = run.truth.frames[i];
     FrameReport rejection;
-    auto obs = ObserveFrame(f.image_bgr, f.depth_mm, f.X_BM, static_cast<int>(i),
+    auto obs = ObserveFrame(f.colour_bgr, f.depth_mm, f.X_BM, static_cast<int>(i),
                             std::to_string(i), run.truth.camera, run.truth.tag, detector, &rejection);
     if (obs) {
       run.observations.push_back(std::move(*obs));
@@ -40,11 +40,10 @@ ObservedRun Observe(const SyntheticDatasetOptions& options) {
   return run;
 }
 
-SyntheticDatasetOptions Scenario(int seed, SyntheticMotion motion, bool depth) {
-  SyntheticDatasetOptions o;
-  o.seed = o.camera_seed = static_cast<std::uint64_t>(seed);
+sim::CalibrationViewOptions Scenario(int seed, sim::CalibrationMotion motion, bool depth) {
+  sim::CalibrationViewOptions o =
+      whirl::testing::DrawnSetUp(static_cast<std::uint64_t>(seed), static_cast<std::uint64_t>(seed));
   o.poses = 20;
-  o.corner_noise_px = 0.5;
   o.motion = motion;
   o.depth = depth;
   return o;
@@ -63,9 +62,10 @@ Errors Compare(const CalibrationResult& r, const Pose& X_BC_true) {
           er.cwiseAbs().cwiseQuotient(r.stddev_rotation_rad)};
 }
 
-// The acceptance study of issue 2: 20 seeds, 0.5 px corner noise, 20 poses. Each seed draws its
-// own camera placement, intrinsics, tag mount, poses and noise.
-void ExpectAccurateAndHonest(SyntheticMotion motion, bool depth, double max_median_mm,
+// The acceptance study of issue 2: 20 seeds, 20 poses, the tag rendered by the simulated D415 and
+// found by the detector. Each seed draws its own camera placement, intrinsics, tag mount, poses
+// and noise.
+void ExpectAccurateAndHonest(sim::CalibrationMotion motion, bool depth, double max_median_mm,
                              double max_median_deg) {
   constexpr int kSeeds = 20;
   std::vector<double> t_err, r_err;
@@ -99,16 +99,16 @@ void ExpectAccurateAndHonest(SyntheticMotion motion, bool depth, double max_medi
 }
 
 TEST(CameraToBaseAcceptance, DexWristPoses) {
-  ExpectAccurateAndHonest(SyntheticMotion::kDexWrist, /*depth=*/false, 2.0, 0.15);
+  ExpectAccurateAndHonest(sim::CalibrationMotion::kDexWrist, /*depth=*/false, 2.0, 0.15);
 }
 
 TEST(CameraToBaseAcceptance, YawOnlyPosesWithFloor) {
-  ExpectAccurateAndHonest(SyntheticMotion::kYawOnly, /*depth=*/true, 3.0, 0.2);
+  ExpectAccurateAndHonest(sim::CalibrationMotion::kYawOnly, /*depth=*/true, 3.0, 0.2);
 }
 
 TEST(CameraToBaseAcceptance, YawOnlyPosesAloneAreRefused) {
   for (int seed = 0; seed < 20; ++seed) {
-    const ObservedRun run = Observe(Scenario(seed, SyntheticMotion::kYawOnly, /*depth=*/false));
+    const ObservedRun run = Observe(Scenario(seed, sim::CalibrationMotion::kYawOnly, /*depth=*/false));
     try {
       SolveCameraToBase(run.truth.camera, run.truth.tag, run.observations, run.rejected, {});
       ADD_FAILURE() << "seed " << seed << ": a yaw-only calibration was not refused";
@@ -125,7 +125,7 @@ TEST(CameraToBaseAcceptance, YawOnlyPosesAloneAreRefused) {
 
 TEST(CameraToBaseTest, MountPriorDeterminesYawOnlyPoses) {
   for (int seed = 0; seed < 3; ++seed) {
-    SyntheticDatasetOptions o = Scenario(seed, SyntheticMotion::kYawOnly, false);
+    sim::CalibrationViewOptions o = Scenario(seed, sim::CalibrationMotion::kYawOnly, false);
     o.mount_prior = true;  // 3 mm / 2 degree prior, true mount drawn from it
     const ObservedRun run = Observe(o);
     const CalibrationResult r =
@@ -141,7 +141,8 @@ TEST(CameraToBaseTest, MountPriorDeterminesYawOnlyPoses) {
 }
 
 TEST(CameraToBaseTest, RejectsAFrameWithAWrongRobotPose) {
-  ObservedRun run = Observe(Scenario(3, SyntheticMotion::kDexWrist, false));
+  ObservedRun run = Observe(Scenario(2, sim::CalibrationMotion::kDexWrist, false));
+  ASSERT_TRUE(run.rejected.empty()) << "the detector found the tag in every frame of this set-up";
   // The robot misreports frame 5 by 4 cm (a slipped encoder).
   run.observations[5].X_BM.translation() += Eigen::Vector3d(0.0, 0.04, 0.0);
   const CalibrationResult r =
@@ -153,7 +154,7 @@ TEST(CameraToBaseTest, RejectsAFrameWithAWrongRobotPose) {
 }
 
 TEST(CameraToBaseTest, TooFewFramesIsAnError) {
-  ObservedRun run = Observe(Scenario(1, SyntheticMotion::kDexWrist, false));
+  ObservedRun run = Observe(Scenario(1, sim::CalibrationMotion::kDexWrist, false));
   run.observations.resize(4);
   EXPECT_THROW(
       SolveCameraToBase(run.truth.camera, run.truth.tag, run.observations, run.rejected, {}),
@@ -162,7 +163,7 @@ TEST(CameraToBaseTest, TooFewFramesIsAnError) {
 
 // `calibrate check`: with X_MT held, a few new frames re-measure X_BC.
 TEST(CameraToBaseTest, CheckMeasuresCameraMotion) {
-  const ObservedRun first = Observe(Scenario(2, SyntheticMotion::kDexWrist, false));
+  const ObservedRun first = Observe(Scenario(2, sim::CalibrationMotion::kDexWrist, false));
   const CalibrationResult cal =
       SolveCameraToBase(first.truth.camera, first.truth.tag, first.observations, first.rejected, {});
   SolverOptions check;
@@ -171,7 +172,7 @@ TEST(CameraToBaseTest, CheckMeasuresCameraMotion) {
   check.fix_X_MT = true;
   check.min_frames = 3;
   for (const double shift_mm : {0.0, 20.0}) {
-    SyntheticDatasetOptions o = Scenario(2, SyntheticMotion::kDexWrist, false);
+    sim::CalibrationViewOptions o = Scenario(2, sim::CalibrationMotion::kDexWrist, false);
     o.seed = 77;  // new frames, same set-up
     o.camera_shift_m = Eigen::Vector3d(0, shift_mm / 1e3, 0);
     const ObservedRun again = Observe(o);
@@ -188,7 +189,7 @@ TEST(CameraToBaseTest, CheckMeasuresCameraMotion) {
 }
 
 TEST(CameraToBaseTest, RefinesWrongIntrinsics) {
-  const ObservedRun run = Observe(Scenario(5, SyntheticMotion::kDexWrist, false));
+  const ObservedRun run = Observe(Scenario(5, sim::CalibrationMotion::kDexWrist, false));
   CameraModel wrong = run.truth.camera;
   wrong.fx_px += 6.0;  // a 1 % focal error, as from a stale camera_info
   wrong.fy_px += 6.0;
@@ -199,7 +200,7 @@ TEST(CameraToBaseTest, RefinesWrongIntrinsics) {
   const CalibrationResult refined =
       SolveCameraToBase(wrong, run.truth.tag, run.observations, run.rejected, refine);
   EXPECT_TRUE(refined.intrinsics_refined);
-  // The tag alone constrains the focal length to a few px at 0.5 px corner noise.
+  // The tag alone constrains the focal length to a few px at the detector's corner noise.
   EXPECT_LT(std::abs(refined.camera.fx_px - run.truth.camera.fx_px), 4.0);
   EXPECT_LT(refined.rms_reprojection_px, fixed.rms_reprojection_px);
   EXPECT_LT(Compare(refined, run.truth.X_BC).translation_m, 0.006);
@@ -241,7 +242,7 @@ TEST(SolverOptionsTest, BadConfigNamesTheField) {
 }
 
 TEST(CameraToBaseTest, CalibrationYamlRoundTrip) {
-  const ObservedRun run = Observe(Scenario(4, SyntheticMotion::kDexWrist, false));
+  const ObservedRun run = Observe(Scenario(4, sim::CalibrationMotion::kDexWrist, false));
   const CalibrationResult r =
       SolveCameraToBase(run.truth.camera, run.truth.tag, run.observations, run.rejected, {});
   const auto path = whirl::testing::UniqueTempPath("whirl_calibration_roundtrip.yaml");

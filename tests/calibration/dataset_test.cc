@@ -10,7 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "whirl/calibration/camera_to_base.h"
-#include "whirl/calibration/synthetic_dataset.h"
+#include "views.h"
 
 namespace whirl::calibration {
 namespace {
@@ -24,10 +24,10 @@ class BadDatasetTest : public ::testing::Test {
   void SetUp() override {
     dir_ = whirl::testing::UniqueTempPath("whirl_bad_dataset");
     fs::remove_all(dir_);
-    SyntheticDatasetOptions o;
+    sim::CalibrationViewOptions o = whirl::testing::DrawnSetUp(0, 0);
     o.poses = 8;
     o.depth = false;
-    WriteSyntheticDataset(GenerateSyntheticDataset(o), dir_);
+    sim::WriteCalibrationViews(whirl::testing::RenderViews(o), dir_, "dataset_test");
   }
   void TearDown() override { fs::remove_all(dir_); }
 

@@ -2,18 +2,18 @@
 
 #include <gtest/gtest.h>
 
-#include "whirl/calibration/synthetic_dataset.h"
+#include "views.h"
 
 namespace whirl::calibration {
 namespace {
 
 TEST(FloorTest, FindsTheFloorNotTheCounterTop) {
-  SyntheticDatasetOptions o;
+  sim::CalibrationViewOptions o = whirl::testing::DrawnSetUp(0, 0);
   o.poses = 3;
-  o.depth_scale_error_stddev = 0.0;
-  const SyntheticDataset ds = GenerateSyntheticDataset(o);
+  o.setup->depth_scale_error_stddev = 0.0;
+  const sim::CalibrationViews ds = whirl::testing::RenderViews(o);
   const Eigen::Vector3d up_C = ds.X_BC.linear().transpose() * Eigen::Vector3d::UnitZ();
-  for (const SyntheticFrame& f : ds.frames) {
+  for (const sim::CalibrationView& f : ds.frames) {
     const auto floor = FindFloor(ds.camera, f.depth_mm, 0.001, up_C, {}, 1);
     ASSERT_TRUE(floor);
     // The counter top (0.9 m) is also horizontal; the floor is the camera's full height below.

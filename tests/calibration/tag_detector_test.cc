@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
-#include "whirl/calibration/synthetic_dataset.h"
+#include "whirl/sim/tag_image.h"
 
 namespace whirl::calibration {
 namespace {
@@ -32,7 +32,7 @@ Rendered RenderRandomTag(const CameraModel& cam, TagFamily family, int id, doubl
   const auto corners_T = TagCornersInT(size_m);
   for (int k = 0; k < 4; ++k) r.corners_px[k] = *cam.Project(r.X_CT * corners_T[k]);
   r.image = cv::Mat(cam.height_px, cam.width_px, CV_8UC1, cv::Scalar(128));
-  RenderTag(cam, family, id, r.corners_px, r.image);
+  sim::RenderTagImage(cam, family, id, r.corners_px, r.image);
   return r;
 }
 

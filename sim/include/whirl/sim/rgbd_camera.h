@@ -32,6 +32,9 @@ struct RgbdOptions {
   /// invalid band; otherwise depth is exact (rounded to mm).
   bool depth_noise = true;
   calibration::DepthNoiseModel noise;
+  /// The depth camera's systematic relative scale (1 + its error): every depth is measured as
+  /// depth_scale times the true one, before the noise.
+  double depth_scale = 1.0;
   double dropout_fraction = 0.01;
   /// Width of the D400's invalid band on the left of the aligned depth at 640 px (scaled).
   int invalid_band_px_at_640 = 40;

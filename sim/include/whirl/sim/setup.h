@@ -31,8 +31,8 @@ using Json = nlohmann::ordered_json;
 /// command's solve); returns the estimated X_BC and, when `line` is set, a line of how far it is
 /// from the truth.
 Pose CalibrateSimTask(const Task& task, const twin::RobotModel& robot,
-                                   const std::filesystem::path& dir, int poses, std::uint64_t seed,
-                                   std::string* line = nullptr);
+                      const std::filesystem::path& dir, int poses, std::uint64_t seed,
+                      std::string* line = nullptr);
 
 /// Which of a setup's tasks an experiment uses (empty: all).
 using TaskFilter = std::function<bool(const Task&)>;
