@@ -305,7 +305,7 @@ int main(int argc, char** argv) {
   }
 
   std::cout << "X_BC error against ground truth, median over " << seeds
-            << " seeds (20 poses, 0.5 px corner noise)\n\n"
+            << " seeds (20 poses of the simulated kitchen A calibration views, each seed its own set-up)\n\n"
             << "| method | dex mm | dex deg | yaw+floor mm | yaw+floor deg |\n"
             << "|---|---|---|---|---|\n";
   for (size_t m = 0; m < methods.size(); ++m) {

@@ -1,8 +1,10 @@
 #pragma once
 // The screen's benchmark scene, shared by bench_screen and bench_screen_fcl so both measure the
-// same thing: a 640x480 depth frame of simulated kitchen A (the calibration views' first frame) lifted into B and voxelised at 2 cm,
-// the default Stretch at lift 0.6 m, arm 0.1 m, and the trajectories of 30 residuals (seed 1)
-// drawn around a drawer-like prior, every step of which is a configuration to check.
+// same thing: the scene the learner screens against in simulated kitchen A's drawer task (as
+// sim::SimScene builds it) — one 640x480 depth frame (D415 noise, seed 0) of the kitchen with the
+// Stretch at the task's start posture, lifted into B through the task's X_BC and voxelised at
+// 2 cm with the robot's own points removed — and the trajectories of 30 residuals (seed 1) drawn
+// around a pull at the drawer's handle, every step of which is a configuration to check.
 
 #include <cstdio>
 #include <filesystem>
@@ -10,7 +12,8 @@
 #include <random>
 
 #include "whirl/calibration/depth_lifting.h"
-#include "../tests/calibration/views.h"
+#include "whirl/sim/kitchen_view.h"
+#include "whirl/sim/task.h"
 #include "whirl/twin/screen.h"
 
 namespace whirl::bench {
@@ -18,6 +21,7 @@ namespace whirl::bench {
 struct ScreenKitchen {
   twin::RobotModel robot =
       twin::RobotModel::LoadUrdf(std::filesystem::path(WHIRL_SOURCE_DIR) / "assets/stretch/stretch.urdf");
+  sim::Task task = sim::LoadTaskYaml(std::filesystem::path(WHIRL_SOURCE_DIR) / "assets/tasks/drawer_a.yaml", robot);
   twin::StretchIk ik{robot};
   Eigen::VectorXd q0;
   calibration::PointCloud cloud;
@@ -28,13 +32,12 @@ struct ScreenKitchen {
   std::vector<Eigen::Vector3d> step_w_int;
 
   ScreenKitchen() {
-    sim::CalibrationViewOptions o = testing::DrawnSetUp(0, 0);
-    o.poses = 3;
-    const auto ds = testing::RenderViews(o);
-    cloud = calibration::DepthLifter(ds.camera).Lift(ds.frames[0].depth_mm, ds.X_BC);
-    q0 = robot.ZeroPositions();
-    q0[robot.joints()[robot.JointIndex("joint_lift")].q_index] = 0.6;
-    q0[robot.joints()[robot.JointIndex("joint_arm")].q_index] = 0.1;
+    q0 = sim::StartPositions(task, robot);
+    sim::RgbdOptions rgbd;
+    rgbd.seed = 0;
+    const sim::RgbdFrame frame =
+        sim::SimKitchenView(task, robot).Render(sim::KitchenPositions(task, task.object_start), &q0, rgbd);
+    cloud = calibration::DepthLifter(task.camera).Lift(frame.depth_mm, task.X_BC);
     scene = std::make_unique<twin::Scene>(twin::Scene::FromPoints(cloud.points, {}, &robot, &q0));
     screen = std::make_unique<twin::Screen>(robot, *scene);
     std::mt19937_64 rng(1);
