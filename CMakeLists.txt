@@ -14,6 +14,14 @@ option(WHIRL_BUILD_BENCHMARKS "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra)
 
+# Unity builds: each target's sources compiled in batches of 6, so that the headers every file
+# includes (Eigen, OpenCV, nlohmann-json, gtest) are parsed once per batch, not once per file; the
+# sources stay cut along their phases. The few files with PCL, Ceres or libtorch stay alone
+# (SKIP_UNITY_BUILD_INCLUSION in their CMakeLists), so that no batch carries those headers.
+# -DCMAKE_UNITY_BUILD=OFF builds file by file (as a developer editing one file may prefer).
+set(CMAKE_UNITY_BUILD ON CACHE BOOL "Compile each target's sources in batches")
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 6)
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d photo)
 find_package(Ceres 2 REQUIRED)
@@ -44,6 +52,7 @@ add_library(whirl::bullet ALIAS whirl_bullet)
 add_subdirectory(common)
 add_subdirectory(calibration)
 add_subdirectory(twin)
+add_subdirectory(link)
 add_subdirectory(prior)
 add_subdirectory(learner)
 add_subdirectory(sim)

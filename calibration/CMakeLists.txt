@@ -25,3 +25,6 @@ target_link_libraries(whirl_calibration
 target_include_directories(whirl_calibration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(whirl_calibration PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(whirl_calibration PRIVATE ${PCL_LIBRARIES})
+
+# Alone in their translation units: the only files with PCL and Ceres.
+set_source_files_properties(src/bundle_adjustment.cc src/depth_lifting.cc src/point_cloud_io.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

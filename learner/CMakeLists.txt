@@ -18,3 +18,6 @@ target_link_libraries(whirl_learner
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_photo nlohmann_json::nlohmann_json yaml-cpp
           ${TORCH_LIBRARIES})
 # libtorch's headers are heavy: only src/policy.cc and src/torchscript_encoder.cc include them.
+
+# Alone in their translation units: the only files with libtorch.
+set_source_files_properties(src/policy.cc src/torchscript_encoder.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -14,10 +14,9 @@
 namespace whirl::calibration {
 namespace {
 
-CameraModel D415Like() { return whirl::testing::D415LikeCamera(); }
 
 TEST(CameraModelTest, ProjectMatchesOpenCv) {
-  const CameraModel c = D415Like();
+  const CameraModel c = whirl::testing::D415LikeCamera();
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> U(-1, 1);
   std::vector<cv::Point3d> points;
@@ -37,7 +36,7 @@ TEST(CameraModelTest, ProjectMatchesOpenCv) {
 }
 
 TEST(CameraModelTest, ProjectDeprojectRoundTrip) {
-  const CameraModel c = D415Like();
+  const CameraModel c = whirl::testing::D415LikeCamera();
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> U(0, 1);
   for (int i = 0; i < 500; ++i) {
@@ -54,7 +53,7 @@ TEST(CameraModelTest, ProjectDeprojectRoundTrip) {
 }
 
 TEST(CameraModelTest, UndistortInvertsDistort) {
-  const CameraModel c = D415Like();
+  const CameraModel c = whirl::testing::D415LikeCamera();
   for (double x = -0.55; x <= 0.55; x += 0.05) {
     for (double y = -0.42; y <= 0.42; y += 0.05) {
       const auto xy = c.Undistort(c.Distort({x, y}));
@@ -65,7 +64,7 @@ TEST(CameraModelTest, UndistortInvertsDistort) {
 }
 
 TEST(CameraModelTest, UndistortPixelMatchesOpenCv) {
-  const CameraModel c = D415Like();
+  const CameraModel c = whirl::testing::D415LikeCamera();
   const cv::Mat K = (cv::Mat_<double>(3, 3) << c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
   const cv::Mat D = (cv::Mat_<double>(1, 5) << c.distortion[0], c.distortion[1], c.distortion[2],
                      c.distortion[3], c.distortion[4]);
@@ -103,7 +102,7 @@ class CameraYamlTest : public ::testing::Test {
 };
 
 TEST_F(CameraYamlTest, RoundTrip) {
-  const CameraModel c = D415Like();
+  const CameraModel c = whirl::testing::D415LikeCamera();
   SaveCameraYaml(c, dir_ / "camera.yaml");
   const CameraModel d = LoadCameraYaml(dir_ / "camera.yaml");
   EXPECT_EQ(d.width_px, 640);

@@ -15,10 +15,9 @@
 namespace whirl::calibration {
 namespace {
 
-CameraModel D415Like() { return whirl::testing::D415LikeCamera(); }
 
 CameraModel Small(int width, int height) {
-  CameraModel c = D415Like();
+  CameraModel c = whirl::testing::D415LikeCamera();
   const double s = width / 640.0;
   c.width_px = width;
   c.height_px = height;
@@ -65,7 +64,7 @@ std::string ErrorOf(const DepthLifter& lifter, const cv::Mat& depth, const Pose&
 }
 
 TEST(DepthLiftingTest, EveryPixelReprojectsToItself) {
-  const CameraModel c = D415Like();
+  const CameraModel c = whirl::testing::D415LikeCamera();
   const DepthLifter lifter(c);
   const cv::Mat depth = RandomDepthM(c, 1, 0.3, 4.0);
   const PointCloud cloud = lifter.Lift(depth, Pose::Identity(), InCamera(true));
@@ -88,7 +87,7 @@ TEST(DepthLiftingTest, EveryPixelReprojectsToItself) {
 }
 
 TEST(DepthLiftingTest, RaysAreThoseOfTheCameraModel) {
-  const CameraModel c = D415Like();
+  const CameraModel c = whirl::testing::D415LikeCamera();
   const DepthLifter lifter(c);
   std::mt19937_64 rng(2);
   std::uniform_int_distribution<int> U(0, 639), V(0, 479);
@@ -103,7 +102,7 @@ TEST(DepthLiftingTest, RaysAreThoseOfTheCameraModel) {
 }
 
 TEST(DepthLiftingTest, PoseIsApplied) {
-  const CameraModel c = D415Like();
+  const CameraModel c = whirl::testing::D415LikeCamera();
   const DepthLifter lifter(c);
   const cv::Mat depth = RandomDepthM(c, 3, 0.3, 4.0);
   const Pose X_BC = SomeX_BC();
@@ -199,7 +198,7 @@ TEST(DepthLiftingTest, RangeBoundsAreInclusive) {
 }
 
 TEST(DepthLiftingTest, Uint16AndFloatInputsAgree) {
-  const CameraModel c = D415Like();
+  const CameraModel c = whirl::testing::D415LikeCamera();
   const DepthLifter lifter(c);
   std::mt19937_64 rng(5);
   std::uniform_int_distribution<int> raw(0, 6000);
@@ -232,7 +231,7 @@ TEST(DepthLiftingTest, Uint16AndFloatInputsAgree) {
 }
 
 TEST(DepthLiftingTest, CropBoxInOutputFrame) {
-  const CameraModel c = D415Like();
+  const CameraModel c = whirl::testing::D415LikeCamera();
   const DepthLifter lifter(c);
   const cv::Mat depth = RandomDepthM(c, 6, 0.5, 3.0);
   const Pose X_BC = SomeX_BC();
@@ -295,7 +294,7 @@ void ExpectVoxelCentroids(const PointCloud& dense, const PointCloud& voxels, dou
 }
 
 TEST(DepthLiftingTest, VoxelDownsamplingLeavesOneCentroidPerVoxel) {
-  const CameraModel c = D415Like();
+  const CameraModel c = whirl::testing::D415LikeCamera();
   const DepthLifter lifter(c);
   const cv::Mat depth(480, 640, CV_16UC1, cv::Scalar(1500));  // a wall 1.5 m in front
   LiftOptions o = InCamera(false);

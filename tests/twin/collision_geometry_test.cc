@@ -7,7 +7,7 @@
 namespace whirl::twin {
 namespace {
 
-CollisionShape Box(double x, double y, double z) {
+CollisionShape BoxShape(double x, double y, double z) {
   CollisionShape s;
   s.kind = CollisionShape::Kind::kBox;
   s.size = {x, y, z};
@@ -15,7 +15,7 @@ CollisionShape Box(double x, double y, double z) {
 }
 
 TEST(CollisionGeometryTest, SignedDistancesOfPrimitives) {
-  const ShapeGeometry box = PrepareShape(Box(0.2, 0.4, 0.6));
+  const ShapeGeometry box = PrepareShape(BoxShape(0.2, 0.4, 0.6));
   EXPECT_NEAR(box.SignedDistance({0.3, 0, 0}), 0.2, 1e-12);
   EXPECT_NEAR(box.SignedDistance({0, 0, 0}), -0.1, 1e-12);
   EXPECT_NEAR(box.SignedDistance({0.2, 0.3, 0}), std::hypot(0.1, 0.1), 1e-12);
@@ -39,7 +39,7 @@ TEST(CollisionGeometryTest, SignedDistancesOfPrimitives) {
 // The cover holds the whole shape, inside included: an obstacle deep inside a thick link (the
 // base's box is 34 x 36 x 17 cm) is found without first crossing the surface.
 TEST(CollisionGeometryTest, CoverSpheresContainTheShape) {
-  const ShapeGeometry g = PrepareShape(Box(0.345, 0.36, 0.171));
+  const ShapeGeometry g = PrepareShape(BoxShape(0.345, 0.36, 0.171));
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> U(-1, 1);
   for (int i = 0; i < 3000; ++i) {
@@ -69,7 +69,7 @@ TEST(CollisionGeometryTest, BoxesSeparatedIsConservative) {
     Xb.translation() = 0.35 * Eigen::Vector3d(U(rng), U(rng), U(rng));
     if (!BoxesSeparated(ha, Xa, hb, Xb, margin)) continue;
     ++separated;
-    const ShapeGeometry gb = PrepareShape(Box(2 * hb.x(), 2 * hb.y(), 2 * hb.z()));
+    const ShapeGeometry gb = PrepareShape(BoxShape(2 * hb.x(), 2 * hb.y(), 2 * hb.z()));
     double closest = 1e9;
     for (double x = -ha.x(); x <= ha.x() + 1e-9; x += 0.002) {
       for (double y = -ha.y(); y <= ha.y() + 1e-9; y += 0.002) {
