@@ -5,7 +5,7 @@ include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 # The module rule (docs/architecture.md): the real-robot modules neither include nor link the
 # simulator. Each library's link libraries are written at generate time for the check to follow.
 set(module_links "")
-foreach(t whirl_common whirl_calibration whirl_twin whirl_prior whirl_learner whirl_sim
+foreach(t whirl_common whirl_calibration whirl_twin whirl_link whirl_prior whirl_learner whirl_sim
           whirl_bullet whirl_bullet_collision)
   if(TARGET ${t})
     get_target_property(type ${t} TYPE)
@@ -51,6 +51,12 @@ gtest_discover_tests(calibration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 9
 add_test(NAME cli.calibrate
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/calibrate_cli_test.sh $<TARGET_FILE:whirl>)
 set_tests_properties(cli.calibrate PROPERTIES TIMEOUT 600)
+
+add_executable(link_tests
+  link/protocol_test.cc
+)
+target_link_libraries(link_tests PRIVATE whirl::link GTest::gtest_main)
+gtest_discover_tests(link_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
 add_executable(twin_tests
   twin/collision_geometry_test.cc
@@ -118,3 +124,6 @@ set_tests_properties(cli.demo PROPERTIES TIMEOUT 900)
 add_test(NAME cli.train_study
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/train_study_cli_test.sh $<TARGET_FILE:whirl>)
 set_tests_properties(cli.train_study PROPERTIES TIMEOUT 900)
+
+# libtorch stays in its own translation unit (see the top-level CMakeLists.txt, "Unity builds").
+set_source_files_properties(learner/torchscript_encoder_test.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
