@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include <gtest/gtest.h>
+
+#include "source_dir.h"
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -19,7 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kSource = WHIRL_SOURCE_DIR;
+using whirl::testing::kSource;
 
 // A horizontal colour ramp with a vertical one in green: smooth, so inpainting can restore it.
 cv::Mat Ramp(int width, int height) {

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "source_dir.h"
+
 #include "test_tmp.h"
 #include "whirl/learner/whirl.h"
 
@@ -11,7 +13,7 @@ namespace whirl::learner {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kSource = WHIRL_SOURCE_DIR;
+using whirl::testing::kSource;
 
 // assets/config/whirl.yaml writes the built-in defaults out: loading it changes nothing.
 TEST(WhirlConfigYaml, TheShippedFileIsTheDefaults) {

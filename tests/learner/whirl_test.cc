@@ -17,6 +17,8 @@
 
 #include <gtest/gtest.h>
 
+#include "source_dir.h"
+
 #include "recording_robot.h"
 #include "test_tmp.h"
 #include "whirl/sim/kitchen_view.h"
@@ -26,7 +28,7 @@ namespace whirl::learner {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kSource = WHIRL_SOURCE_DIR;
+using whirl::testing::kSource;
 
 // A task's robot side for the loop: the model, IK, the twin's screen on a scene (the simulated
 // kitchen's, lifted through the exact calibration, or empty) and a RecordingRobot.
@@ -82,7 +84,7 @@ WhirlConfig Quick() {
   return c;
 }
 
-std::string FileText(const fs::path& p) {
+std::string WholeFile(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
@@ -175,7 +177,7 @@ TEST(WhirlBaselines, TestInstancesAreEvaluatedAndNeverFittedTo) {
   EXPECT_EQ(test_per_iteration, (std::map<int, int>{{0, 4}, {1, 4}, {2, 4}}));
   for (int it = 0; it < 3; ++it) {
     const std::string name = "checkpoints/iter_00" + std::to_string(it) + "/pi.bin";
-    EXPECT_EQ(FileText(a / name), FileText(b / name)) << name;
+    EXPECT_EQ(WholeFile(a / name), WholeFile(b / name)) << name;
   }
   fs::remove_all(a);
   fs::remove_all(b);
@@ -261,7 +263,7 @@ TEST(WhirlResume, KilledAtRandomAndResumedEqualsAnUninterruptedRun) {
   ASSERT_EQ(Wait(TrainInChild(reference), &killed), 0);
   const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  const std::string want = FileText(reference / "record.jsonl");
+  const std::string want = WholeFile(reference / "record.jsonl");
   ASSERT_FALSE(want.empty());
   std::mt19937 rng(7);
   int kills = 0, runs = 0, trials = 0;
@@ -283,7 +285,7 @@ TEST(WhirlResume, KilledAtRandomAndResumedEqualsAnUninterruptedRun) {
       const int code = Wait(pid, &killed);
       if (killed) {
         ++kills;
-        const std::string text = FileText(resumed / "record.jsonl");
+        const std::string text = WholeFile(resumed / "record.jsonl");
         lines_at_kill.push_back(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')));
         continue;
       }
@@ -291,13 +293,13 @@ TEST(WhirlResume, KilledAtRandomAndResumedEqualsAnUninterruptedRun) {
       break;
     }
     SCOPED_TRACE("trial " + std::to_string(trials));
-    EXPECT_EQ(FileText(resumed / "record.jsonl"), want);
+    EXPECT_EQ(WholeFile(resumed / "record.jsonl"), want);
     for (int it = 0; it < 3; ++it) {
       char name[32];
       std::snprintf(name, sizeof(name), "checkpoints/iter_%03d/pi.bin", it);
-      EXPECT_EQ(FileText(resumed / name), FileText(reference / name)) << name;
+      EXPECT_EQ(WholeFile(resumed / name), WholeFile(reference / name)) << name;
       std::snprintf(name, sizeof(name), "checkpoints/iter_%03d/pi_exp.bin", it);
-      EXPECT_EQ(FileText(resumed / name), FileText(reference / name)) << name;
+      EXPECT_EQ(WholeFile(resumed / name), WholeFile(reference / name)) << name;
     }
   }
   std::printf("uninterrupted run %.2f s; %d kills over %d runs in %d trials; record lines at each kill:",

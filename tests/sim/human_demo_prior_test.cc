@@ -27,7 +27,7 @@ namespace {
 
 using Eigen::Vector3d;
 
-Task LoadTask(const std::string& name) {
+Task LoadDemoTask(const std::string& name) {
   return LoadTaskYaml(std::filesystem::path(WHIRL_SOURCE_DIR) / "assets/tasks" /
                             (name + ".yaml"));
 }
@@ -87,7 +87,7 @@ const Recording& Recorded(const std::string& name, std::uint64_t seed, bool cate
   const auto key = std::make_tuple(name, seed, categorical_errors);
   auto it = recordings.find(key);
   if (it == recordings.end()) {
-    const Task task = LoadTask(name);
+    const Task task = LoadDemoTask(name);
     SimHumanOptions options;
     options.seed = seed;
     if (task.type == TaskType::kDishwasher) options.camera.invalid_band_px_at_640 = 0;
@@ -148,7 +148,7 @@ constexpr int kSegmentShiftFrames = 13;
 // approach or the pull: up to 0.15 m/s for 13 frames, 6.5 cm more.
 constexpr double kShiftedInteractionBoundM = kInteractionBoundM + 0.065;
 
-const char* const kTasks[] = {"drawer_a", "door_a", "dishwasher_a"};
+const char* const kDemoTasks[] = {"drawer_a", "door_a", "dishwasher_a"};
 
 // A dishwasher door tips towards the camera as it opens and hides the fist on its outer side
 // before the release: the contact segment ends that early (17-37 frames measured on the shipped
@@ -159,7 +159,7 @@ int OccludedEndFrames(const std::string& name) { return name.rfind("dishwasher",
 // With only the box and FrankMocap noise, what remains is the geometry: the prior's heuristics
 // against the hand's shape and what the camera sees of it.
 TEST(SimHumanPrior, WithoutDetectorMistakesTheGeometryBoundsTheWaypoints) {
-  for (const char* name : kTasks) {
+  for (const char* name : kDemoTasks) {
     SCOPED_TRACE(name);
     const Recording& r = Recorded(name, 1, false);
     const prior::HumanPrior prior = Extract(r);
@@ -187,7 +187,7 @@ TEST(SimHumanPrior, WithoutDetectorMistakesTheGeometryBoundsTheWaypoints) {
 // prior only loosely.
 TEST(SimHumanPrior, WithTheDetectorsMistakesTheMediansStayBounded) {
   std::vector<double> interaction, mid, end, frames;
-  for (const char* name : kTasks) {
+  for (const char* name : kDemoTasks) {
     for (std::uint64_t seed : {1, 2}) {
       SCOPED_TRACE(std::string(name) + " seed " + std::to_string(seed));
       const Recording& r = Recorded(name, seed, true);
@@ -223,7 +223,7 @@ TEST(SimHumanPrior, WithTheDetectorsMistakesTheMediansStayBounded) {
 // (door_a) and 1.0 (dishwasher_a; 1.3 cm with the person's body left out, one recording each):
 // at least 5 mm asked. What remains is mostly the box centre's 2.5 cm.
 TEST(SimHumanPrior, InteractionBiasIsTheHandDepthOffset) {
-  for (const char* name : kTasks) {
+  for (const char* name : kDemoTasks) {
     SCOPED_TRACE(name);
     const Recording& r = Recorded(name, 1, false);
     prior::PriorOptions back_of_hand;
@@ -240,7 +240,7 @@ TEST(SimHumanPrior, InteractionBiasIsTheHandDepthOffset) {
 // The files WriteSimHumanDemo writes give the prior the in-memory recording gives (a 320 px
 // camera and a 14 s video keep this short).
 TEST(SimHumanPrior, FilesGiveThePriorOfTheRecording) {
-  Task task = LoadTask("drawer_a");
+  Task task = LoadDemoTask("drawer_a");
   calibration::CameraModel& cam = task.camera;
   cam.width_px = 320;
   cam.height_px = 240;

@@ -4,6 +4,8 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
+
+#include "source_dir.h"
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -14,7 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kSource = WHIRL_SOURCE_DIR;
+using whirl::testing::kSource;
 
 TEST(SimViewTest, ScaledCameraProjectsToScaledPixels) {
   const Task task = LoadTaskYaml(kSource / "assets/tasks/drawer_a.yaml");

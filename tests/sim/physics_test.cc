@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "source_dir.h"
+
 #include "test_tmp.h"
 
 #include "whirl/twin/stretch_ik.h"
@@ -16,8 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kSource = WHIRL_SOURCE_DIR;
-const fs::path kTasks = kSource / "assets/tasks";
+using whirl::testing::kSource;
+using whirl::testing::kTasks;
 constexpr double kDt = 1.0 / 240.0;  // PhysicsOptions' default time step
 
 // kitchen_a.urdf's drawer: the drawer link and its handle, merged into one body.

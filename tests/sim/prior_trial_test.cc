@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "source_dir.h"
+
 #include "test_tmp.h"
 #include "whirl/sim/setup.h"
 
@@ -14,7 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kSource = WHIRL_SOURCE_DIR;
+using whirl::testing::kSource;
 
 // One trial per task type, end to end. The 3 cm is a median over >= 20 seeds per task
 // (`whirl sim prior-study`, docs/simulated-kitchen.md); a single trial is bounded looser, by what

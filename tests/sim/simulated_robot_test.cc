@@ -4,6 +4,8 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
+
+#include "source_dir.h"
 #include <opencv2/core.hpp>
 
 #include "recording_robot.h"
@@ -15,7 +17,7 @@ namespace whirl::sim {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kSource = WHIRL_SOURCE_DIR;
+using whirl::testing::kSource;
 
 // drawer_a, its robot, and the twin's scene from a simulated depth frame through the exact
 // calibration, as the learner's screen is built.

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "source_dir.h"
+
 #include "test_tmp.h"
 
 #include "whirl/twin/collision_geometry.h"
@@ -21,8 +23,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path kSource = WHIRL_SOURCE_DIR;
-const fs::path kTasks = kSource / "assets/tasks";
+using whirl::testing::kSource;
+using whirl::testing::kTasks;
 
 twin::RobotModel Stretch() { return twin::RobotModel::LoadUrdf(kSource / "assets/stretch/stretch.urdf"); }
 
@@ -281,16 +283,16 @@ TEST(TaskTest, HorizontalBarsSitClearBelowTheCounterTop) {
   EXPECT_FALSE(horizontal.count("door_a") || horizontal.count("drawer_b"));
 }
 
-struct Box {
+struct PosedBox {
   std::string link;
   Eigen::Vector3d half;
   Pose X_W;
 };
 
 // The collision boxes of a model's links (all, or those named in `only`) at q, in W = X_W0 · root.
-std::vector<Box> Boxes(const twin::RobotModel& model, const Eigen::VectorXd& q, const Pose& X_W0,
+std::vector<PosedBox> Boxes(const twin::RobotModel& model, const Eigen::VectorXd& q, const Pose& X_W0,
                        const std::set<std::string>& only = {}) {
-  std::vector<Box> out;
+  std::vector<PosedBox> out;
   const std::vector<Pose> X = model.ForwardKinematics(q);
   for (size_t i = 0; i < model.links().size(); ++i) {
     if (!only.empty() && !only.count(model.links()[i].name)) continue;
@@ -311,14 +313,14 @@ TEST(TaskTest, RobotStandsClearOfTheKitchen) {
     SCOPED_TRACE(t.name);
     const twin::Joint& j = t.kitchen.joints()[t.kitchen.JointIndex(t.object_joint)];
     const Eigen::VectorXd q_robot = StartPositions(t, stretch);
-    const std::vector<Box> robot = Boxes(stretch, q_robot, t.X_WB);
-    const std::vector<Box> base = Boxes(stretch, q_robot, t.X_WB, {"base_link", "link_mast"});
+    const std::vector<PosedBox> robot = Boxes(stretch, q_robot, t.X_WB);
+    const std::vector<PosedBox> base = Boxes(stretch, q_robot, t.X_WB, {"base_link", "link_mast"});
     ASSERT_EQ(base.size(), 2u);
     for (const auto& [positions, margin, robot_boxes] :
          {std::tuple{KitchenPositions(t, t.object_start), 0.02, &robot},
           std::tuple{KitchenPositions(t, j.upper), 0.0, &base}}) {
-      for (const Box& k : Boxes(t.kitchen, positions, Pose::Identity())) {
-        for (const Box& r : *robot_boxes) {
+      for (const PosedBox& k : Boxes(t.kitchen, positions, Pose::Identity())) {
+        for (const PosedBox& r : *robot_boxes) {
           EXPECT_TRUE(twin::BoxesSeparated(k.half, k.X_W, r.half, r.X_W, margin))
               << r.link << " meets " << k.link << " (margin " << margin << " m)";
         }
@@ -352,8 +354,8 @@ TEST(TaskTest, KitchenPartsMoveFreely) {
     for (int s = 0; s <= kSteps; ++s) {
       const double q = j.lower + (j.upper - j.lower) * s / kSteps;
       const Eigen::VectorXd positions = KitchenPositions(t, q);
-      for (const Box& a : Boxes(k, positions, Pose::Identity(), moving)) {
-        for (const Box& b : Boxes(k, positions, Pose::Identity(), fixed)) {
+      for (const PosedBox& a : Boxes(k, positions, Pose::Identity(), moving)) {
+        for (const PosedBox& b : Boxes(k, positions, Pose::Identity(), fixed)) {
           EXPECT_TRUE(twin::BoxesSeparated(a.half, a.X_W, b.half, b.X_W, 0.001))
               << a.link << " meets " << b.link << " at " << q;
         }
