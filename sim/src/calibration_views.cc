@@ -85,18 +85,15 @@ Pose DrawPlacement(const Pose& X_BC_task, std::mt19937_64& rng) {
   return X_BC;
 }
 
-// A tripod stands in the open: nothing of the kitchen or the robot (at its start posture) within
-// 0.5 m of the lens over more than 1 % of the image. Returns the fraction that is that near.
-double NearFraction(const Task& task, const twin::RobotModel& robot,
+// A tripod stands in the open: nothing of `scene` (the kitchen and the robot at its start posture,
+// in W) within 0.5 m of the lens over more than 1 % of the image. Returns the fraction that is that near.
+double NearFraction(const Task& task, const std::vector<twin::RenderShape>& scene,
                     const calibration::CameraModel& camera, const Pose& X_BC) {
-  std::vector<twin::RenderShape> shapes = KitchenRenderShapes(task, KitchenPositions(task, task.object_start));
-  const auto robot_shapes = twin::ShapesOf(robot, StartPositions(task, robot), task.X_WB, kLabelRobot, {70, 70, 70});
-  shapes.insert(shapes.end(), robot_shapes.begin(), robot_shapes.end());
   RgbdOptions exact;
   exact.depth_noise = false;
   exact.colour_noise_dn = 0;
   exact.min_depth_m = 0.0;
-  const cv::Mat depth = SimulatedRgbdCamera(camera, task.X_WB * X_BC).Render(shapes, {}, exact).depth_mm;
+  const cv::Mat depth = SimulatedRgbdCamera(camera, task.X_WB * X_BC).Render(scene, {}, exact).depth_mm;
   const int near = cv::countNonZero((depth > 0) & (depth < 500));
   return static_cast<double>(near) / depth.total();
 }
@@ -111,9 +108,12 @@ SetUp MakeSetUp(const Task& task, const twin::RobotModel& robot, const Calibrati
     const CalibrationSetupDraw& d = *options.setup;
     std::mt19937_64 rng(d.seed * 0x9E3779B97F4A7C15ULL + 17);
     s.camera = DrawIntrinsics(task.camera, rng);
+    std::vector<twin::RenderShape> scene = KitchenRenderShapes(task, KitchenPositions(task, task.object_start));
+    const auto robot_shapes = twin::ShapesOf(robot, StartPositions(task, robot), task.X_WB, kLabelRobot, {70, 70, 70});
+    scene.insert(scene.end(), robot_shapes.begin(), robot_shapes.end());
     for (int draw = 0;; ++draw) {
       s.X_BC = DrawPlacement(task.X_BC, rng);
-      const double near = NearFraction(task, robot, s.camera, s.X_BC);
+      const double near = NearFraction(task, scene, s.camera, s.X_BC);
       if (near <= 0.01) break;
       if (draw == 50) {
         throw std::runtime_error("calibration views: no open place for the camera near the one of " +
@@ -177,8 +177,13 @@ Kitchen MakeKitchen(const Task& task, const twin::RobotModel& robot) {
 
 // ---- One pose: the joints, the tag in view, the render, the robot's report ---------------------
 
+// The position of `joint` in a configuration vector.
+int QIndex(const twin::RobotModel& robot, const char* joint) {
+  return robot.joints()[robot.JointIndex(joint)].q_index;
+}
+
 void SetJoint(const twin::RobotModel& robot, Eigen::VectorXd& q, const char* joint, double v) {
-  q[robot.joints()[robot.JointIndex(joint)].q_index] = v;
+  q[QIndex(robot, joint)] = v;
 }
 
 // Spread as the capture guide asks: lift, arm, base translation and rotation, the wrist.
@@ -239,12 +244,10 @@ Eigen::VectorXd ReportedJoints(const twin::RobotModel& robot, Eigen::VectorXd q,
   if (sigma_m <= 0) return q;
   std::normal_distribution<double> N(0.0, 1.0);
   const double sigma_rad = sigma_m / 0.25;
-  for (const char* joint : {"translate_mobile_base", "joint_lift", "joint_arm"}) {
-    q[robot.joints()[robot.JointIndex(joint)].q_index] += sigma_m * N(rng);
-  }
-  q[robot.joints()[robot.JointIndex("rotate_mobile_base")].q_index] += 0.1 * sigma_rad * N(rng);
+  for (const char* joint : {"translate_mobile_base", "joint_lift", "joint_arm"}) q[QIndex(robot, joint)] += sigma_m * N(rng);
+  q[QIndex(robot, "rotate_mobile_base")] += 0.1 * sigma_rad * N(rng);
   for (const char* joint : {"joint_wrist_yaw", "joint_wrist_pitch", "joint_wrist_roll"}) {
-    q[robot.joints()[robot.JointIndex(joint)].q_index] += sigma_rad * N(rng);
+    q[QIndex(robot, joint)] += sigma_rad * N(rng);
   }
   return q;
 }
