@@ -2,6 +2,7 @@ add_executable(whirl
   main.cc
   calibrate_command.cc
   demo_command.cc
+  link_command.cc
   plot.cc
   study_command.cc
   train_command.cc
@@ -12,5 +13,5 @@ add_executable(whirl
   twin_pictures.cc
 )
 target_compile_definitions(whirl PRIVATE WHIRL_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-target_link_libraries(whirl PRIVATE whirl::calibration whirl::twin whirl::learner whirl::sim yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(whirl PRIVATE whirl::calibration whirl::twin whirl::learner whirl::link whirl::sim yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json
                                     opencv_core opencv_imgproc opencv_imgcodecs)

@@ -17,6 +17,8 @@ void AddStudyCommand(CLI::App& app, int* exit_code);
 void AddTrainCommand(CLI::App& app, int* exit_code);
 /// `whirl sim prior-study`, under `whirl sim`.
 void AddSimPriorStudyCommand(CLI::App& sim, int* exit_code);
+void AddSimServeCommand(CLI::App& sim, int* exit_code);
+void AddLinkCommands(CLI::App& app, int* exit_code);
 
 /// The project's Stretch URDF (assets/stretch/stretch.urdf, from the source tree or the working
 /// folder); throws std::invalid_argument when neither has it.

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   whirl::apps::AddDemoCommand(app, &exit_code);
   whirl::apps::AddStudyCommand(app, &exit_code);
   whirl::apps::AddTrainCommand(app, &exit_code);
+  whirl::apps::AddLinkCommands(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

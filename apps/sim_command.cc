@@ -258,6 +258,7 @@ void AddSimCommands(CLI::App& app, int* exit_code) {
   AddSimHumanCommand(*sim, exit_code);
   AddSimRunCommand(*sim, exit_code);
   AddSimPriorStudyCommand(*sim, exit_code);
+  AddSimServeCommand(*sim, exit_code);
 }
 
 }  // namespace whirl::apps

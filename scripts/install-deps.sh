@@ -9,6 +9,7 @@ packages=(
   libbullet-dev libeigen3-dev libopencv-dev libpcl-dev libceres-dev libapriltag-dev
   libgtest-dev libgmock-dev libbenchmark-dev liburdfdom-dev libassimp-dev libtorch-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
+  libzmq3-dev cppzmq-dev python3-zmq  # the Stretch link (docs/robot-link.md)
   libfcl-dev liboctomap-dev  # bench_screen_fcl only: the screen beside FCL (docs/twin.md)
 )
 

@@ -18,6 +18,7 @@ add_library(whirl_sim
   src/prior_study.cc
   src/prior_trial.cc
   src/rgbd_camera.cc
+  src/served_stretch.cc
   src/setup.cc
   src/sim_task.cc
   src/simulated_robot.cc
@@ -29,6 +30,6 @@ add_library(whirl::sim ALIAS whirl_sim)
 target_include_directories(whirl_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(whirl_sim
-  PUBLIC whirl::learner whirl::twin whirl::calibration whirl::common Eigen3::Eigen opencv_core
+  PUBLIC whirl::learner whirl::link whirl::twin whirl::calibration whirl::common Eigen3::Eigen opencv_core
          nlohmann_json::nlohmann_json
   PRIVATE whirl::bullet urdfdom::urdfdom_model yaml-cpp opencv_imgproc opencv_imgcodecs)

@@ -75,6 +75,8 @@ std::string SampleRecordJson(const SampleRecord& r) {
   j["stop_reason"] = r.stop_reason;
   j["success"] = r.success ? Json(*r.success) : Json(nullptr);
   j["video"] = r.video;
+  // Only on a sample the robot could not execute (a record without it reads as before).
+  if (!r.robot_error.empty()) j["robot_error"] = r.robot_error;
   return j.dump();
 }
 
@@ -111,6 +113,7 @@ SampleRecord ParseSampleRecord(const std::string& line, const std::string& where
     r.success = s->get<bool>();
   }
   r.video = Read<std::string>(j, "video", where);
+  if (j.contains("robot_error")) r.robot_error = Read<std::string>(j, "robot_error", where);
   return r;
 }
 

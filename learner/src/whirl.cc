@@ -243,8 +243,21 @@ void Whirl::ScreenAndExecute(const WhirlTask& task, const std::vector<cv::Mat>& 
   r.cost = kNaN;
   r.change = kNaN;
   if (!screened) return;
-  const twin::RobotVideo video =
-      CutVideo(task.robot_io->Execute(*screened, DeriveSeed(seed, {2})), config_.video_frames);
+  twin::RobotVideo executed;
+  try {
+    executed = task.robot_io->Execute(*screened, DeriveSeed(seed, {2}));
+  } catch (const twin::RobotUnavailable& e) {
+    // Recorded as not executed before the run stops; a resumed run executes it again.
+    r.robot_error = e.what();
+    store_.Append(r);
+    throw;
+  }
+  if (executed.colour.empty()) {  // the robot refused the trajectory: a failed episode, its reason kept
+    r.stopped = true;
+    r.stop_reason = executed.stop_reason;
+    return;
+  }
+  const twin::RobotVideo video = CutVideo(executed, config_.video_frames);
   const std::vector<cv::Mat> frames =
       AgentAgnosticRobotVideo(video, task, config_.robot_mask_dilate_px, config_.agent_agnostic);
   r.executed = true;
@@ -285,6 +298,8 @@ void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& prog
           const Draw draw = DrawResidual(config_, it, task.evaluate_only, condition[k], seed,
                                          bc_.get(), pi_.get(), pi_exp_.get());
           SampleRecord r = NewRecord(it, task, m, attempt, draw, config_.psi_scale);
+          // A sample the robot was lost on stands for nothing: it is executed again.
+          while (replay < recorded.size() && !recorded[replay].robot_error.empty()) ++replay;
           if (replay < recorded.size()) {
             CheckReplay(recorded[replay], r, replay + 1, store_.dir() / "record.jsonl");
             r = recorded[replay++];

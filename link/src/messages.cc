@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 #include "whirl/link/protocol.h"
@@ -36,6 +37,14 @@ bool RequireBool(const json& j, const char* key, const std::string& where) {
   return v.get<bool>();
 }
 
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A joint limit: a finite number, or null for unbounded (`unbounded`).
+double RequireBound(const json& j, const char* key, double unbounded, const std::string& where) {
+  if (Require(j, key, where).is_null()) return unbounded;
+  return RequireNumber(j, key, where);
+}
+
 std::string RequireString(const json& j, const char* key, const std::string& where) {
   const json& v = Require(j, key, where);
   if (!v.is_string()) throw std::invalid_argument(where + ": field '" + key + "' must be a string");
@@ -46,12 +55,15 @@ std::string PointName(std::size_t i, const std::string& joint) {
   return "points[" + std::to_string(i) + "] " + joint;
 }
 
+constexpr double kLimitSlack = 1e-9;
+
 // Each point within the joints' limits, each segment within their speeds.
 std::optional<Refusal> CheckLimits(const JointTrajectory& t, const std::vector<const JointLimits*>& limits) {
   for (std::size_t i = 0; i < t.points.size(); ++i) {
     for (std::size_t k = 0; k < limits.size(); ++k) {
       const double q = t.points[i].q[k];
-      if (q < limits[k]->lower || q > limits[k]->upper) {
+      // 1e-9 of slack (m or rad) for the sender's rounding, as the twin's screen allows; nothing more.
+      if (q < limits[k]->lower - kLimitSlack || q > limits[k]->upper + kLimitSlack) {
         char buf[160];
         std::snprintf(buf, sizeof(buf), ": %.6g outside [%.6g, %.6g]", q, limits[k]->lower, limits[k]->upper);
         return Refusal{ErrorCode::kOutOfRange, PointName(i, limits[k]->name) + buf};
@@ -109,7 +121,9 @@ const JointLimits* RobotDescription::Find(std::string_view joint) const {
 json ToJson(const RobotDescription& robot) {
   json joints = json::array();
   for (const JointLimits& j : robot.joints) {
-    joints.push_back({{"name", j.name}, {"lower", j.lower}, {"upper", j.upper}, {"max_speed", j.max_speed}});
+    // An unbounded limit (a continuous joint, the base's travel) is null on the wire.
+    const auto bound = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    joints.push_back({{"name", j.name}, {"lower", bound(j.lower)}, {"upper", bound(j.upper)}, {"max_speed", j.max_speed}});
   }
   return {{"name", robot.name}, {"joints", joints}, {"camera", robot.camera}};
 }
@@ -123,8 +137,8 @@ RobotDescription RobotDescriptionFromJson(const json& j) {
     const std::string where = "robot.joints[" + std::to_string(i) + "]";
     JointLimits l;
     l.name = RequireString(joints[i], "name", where);
-    l.lower = RequireNumber(joints[i], "lower", where);
-    l.upper = RequireNumber(joints[i], "upper", where);
+    l.lower = RequireBound(joints[i], "lower", -kInf, where);
+    l.upper = RequireBound(joints[i], "upper", kInf, where);
     l.max_speed = RequireNumber(joints[i], "max_speed", where);
     if (!(l.lower <= l.upper) || !(l.max_speed > 0)) {
       throw std::invalid_argument(where + ": needs lower <= upper and max_speed > 0");
@@ -174,7 +188,8 @@ json ToJson(const RobotState& s) {
           {"homed", s.homed},
           {"runstopped", s.runstopped},
           {"stop_reason", s.stop_reason ? json(*s.stop_reason) : json(nullptr)},
-          {"last_seq", s.last_seq}};
+          {"last_seq", s.last_seq},
+          {"episode_seq", s.episode_seq}};
 }
 
 RobotState RobotStateFromJson(const json& j) {
@@ -199,6 +214,9 @@ RobotState RobotStateFromJson(const json& j) {
   const json& seq = Require(j, "last_seq", "state");
   if (!seq.is_number_integer()) throw std::invalid_argument("state: field 'last_seq' must be an integer");
   s.last_seq = seq.get<std::int64_t>();
+  const json& episode = Require(j, "episode_seq", "state");
+  if (!episode.is_number_integer()) throw std::invalid_argument("state: field 'episode_seq' must be an integer");
+  s.episode_seq = episode.get<std::int64_t>();
   return s;
 }
 

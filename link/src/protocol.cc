@@ -13,7 +13,7 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::array<std::pair<ErrorCode, const char*>, 10> kErrorCodes = {{
+constexpr std::array<std::pair<ErrorCode, const char*>, 11> kErrorCodes = {{
     {ErrorCode::kBadMessage, "bad_message"},
     {ErrorCode::kBadVersion, "bad_version"},
     {ErrorCode::kNoSession, "no_session"},
@@ -24,6 +24,7 @@ constexpr std::array<std::pair<ErrorCode, const char*>, 10> kErrorCodes = {{
     {ErrorCode::kOutOfRange, "out_of_range"},
     {ErrorCode::kTooFast, "too_fast"},
     {ErrorCode::kBusy, "busy"},
+    {ErrorCode::kBadStart, "bad_start"},
 }};
 
 constexpr std::array<std::pair<MessageType, const char*>, 7> kTypes = {{

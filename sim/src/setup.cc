@@ -112,7 +112,7 @@ int SamplesPerRun(const learner::WhirlConfig& config, const SimSetup& setup, con
 std::vector<learner::SampleRecord> RunExperiment(const learner::WhirlConfig& config,
                                                  const SimSetup& setup, const fs::path& dir,
                                                  const std::function<void(int, int)>& progress,
-                                                 const TaskFilter& include) {
+                                                 const TaskFilter& include, const RobotBinding& bind) {
   learner::ExperimentStore store = fs::exists(dir / "record.jsonl")
                                        ? learner::ExperimentStore::Resume(dir)
                                        : learner::ExperimentStore::Create(dir);
@@ -120,7 +120,15 @@ std::vector<learner::SampleRecord> RunExperiment(const learner::WhirlConfig& con
   learner::Whirl whirl(config, *encoder, store);
   const int total = SamplesPerRun(config, setup, include);
   int done = 0;
-  whirl.Train(setup.WhirlTasks(config.agent_agnostic, include), [&](int, const std::string&, int, int) {
+  std::vector<learner::WhirlTask> tasks = setup.WhirlTasks(config.agent_agnostic, include);
+  if (bind) {
+    for (learner::WhirlTask& t : tasks) {
+      for (const auto& task : setup.tasks()) {
+        if (task->name == t.name) bind(*task, &t);
+      }
+    }
+  }
+  whirl.Train(tasks, [&](int, const std::string&, int, int) {
     if (progress) progress(++done, total);
   });
   return store.records();
@@ -136,7 +144,7 @@ Counts& Counts::operator+=(const Counts& o) {
 RecordCounts CountRecord(const std::vector<learner::SampleRecord>& records, int iterations) {
   RecordCounts counts;
   for (const learner::SampleRecord& r : records) {
-    if (r.iteration < 0 || r.iteration >= iterations) continue;
+    if (r.iteration < 0 || r.iteration >= iterations || !r.robot_error.empty()) continue;
     std::vector<Counts>& per = counts[r.task];
     per.resize(iterations);
     Counts& c = per[r.iteration];

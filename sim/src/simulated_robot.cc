@@ -35,8 +35,14 @@ SimulatedRobot::SimulatedRobot(const Task& task, const twin::RobotModel& robot,
       camera_(view_.camera()) {}
 
 twin::RobotVideo SimulatedRobot::Execute(const twin::ScreenedTrajectory& screened, std::uint64_t episode) {
-  const twin::Trajectory& trajectory = screened.trajectory();
+  return Play(screened.trajectory(), episode);
+}
+
+twin::RobotVideo SimulatedRobot::Play(const twin::Trajectory& trajectory, std::uint64_t episode) {
   twin::RobotVideo video;
+  last_object_q_.clear();
+  last_gripper_closed_.clear();
+  const int object_q = task_.kitchen.joints()[task_.kitchen.JointIndex(task_.object_joint)].q_index;
   RgbdOptions rgbd = options_.rgbd;
   int frame = 0;
   const auto on_frame = [&](const EpisodeFrame& f) {
@@ -48,6 +54,8 @@ twin::RobotVideo SimulatedRobot::Execute(const twin::ScreenedTrajectory& screene
     video.depth.push_back(std::move(r.depth_mm));
     video.q_robot.push_back(f.q_robot);
     video.t_s.push_back(f.t_s);
+    last_object_q_.push_back(f.q_kitchen[object_q]);
+    last_gripper_closed_.push_back(f.gripper_closed);
   };
   last_outcome_ = RunEpisode(task_, robot_,
                                    WithExecutionError(robot_, trajectory, options_.execution, episode),

@@ -46,6 +46,11 @@ struct SampleRecord {
   std::optional<bool> success;
   /// The episode's video, relative to the experiment folder ("" when not kept).
   std::string video;
+  /// Why the robot could not execute a sample the screen passed (the link lost, the runstop
+  /// pressed, not homed: twin::RobotUnavailable); "" otherwise. Such a record is kept in the
+  /// file but stands for nothing: a resumed run executes the sample again (docs/learner.md,
+  /// "When the robot is lost").
+  std::string robot_error;
 };
 
 /// The record's line for `r` (no newline): keys in a fixed order, so that two runs that drew the

@@ -43,6 +43,7 @@ enum class ErrorCode {
   kOutOfRange,   // a point outside a joint's limits (refused, never clipped)
   kTooFast,      // a segment above a joint's maximum speed
   kBusy,         // execute while a trajectory is running
+  kBadStart,     // an execute whose first point is not where the robot is
 };
 const char* ToString(ErrorCode code);
 std::optional<ErrorCode> ParseErrorCode(std::string_view text);
@@ -113,7 +114,7 @@ class SessionGate {
 /// with limits and maximum speeds.
 struct JointLimits {
   std::string name;
-  double lower = 0, upper = 0;  // m or rad
+  double lower = 0, upper = 0;  // m or rad; ±infinity when unbounded (null on the wire)
   double max_speed = 0;         // m/s or rad/s
 };
 struct RobotDescription {
@@ -144,7 +145,7 @@ std::optional<Refusal> ParseTrajectory(const nlohmann::json& j, const RobotDescr
                                        JointTrajectory* out);
 
 /// The state stream's message: {"type": "state", "t": s, "joints": {name: position}, "moving",
-/// "homed", "runstopped", "stop_reason": null or text, "last_seq": n}.
+/// "homed", "runstopped", "stop_reason": null or text, "last_seq": n, "episode_seq": n}.
 struct RobotState {
   double t_s = 0;
   std::map<std::string, double> joints;
@@ -153,6 +154,8 @@ struct RobotState {
   bool runstopped = false;
   std::optional<std::string> stop_reason;
   std::int64_t last_seq = -1;
+  /// The seq of the last execute the robot accepted (-1: none yet in this session).
+  std::int64_t episode_seq = -1;
 };
 nlohmann::json ToJson(const RobotState& state);
 /// Throws std::invalid_argument naming the field.

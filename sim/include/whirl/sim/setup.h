@@ -62,6 +62,7 @@ class SimSetup {
   std::vector<learner::WhirlTask> WhirlTasks(bool agent_agnostic, const TaskFilter& include = {}) const;
   const std::vector<std::unique_ptr<Task>>& tasks() const { return tasks_; }
   const std::vector<std::unique_ptr<SimTask>>& sims() const { return sims_; }
+  const twin::RobotModel& robot() const { return *robot_; }
   /// {task: {success, executed, screen}} of each prior executed once.
   Json PriorSummary() const;
 
@@ -71,12 +72,18 @@ class SimSetup {
   std::vector<std::unique_ptr<SimTask>> sims_;
 };
 
+/// Gives a task another robot than the simulated one in this process (`whirl train` with a
+/// robot over the link): sets the WhirlTask's robot_io, judge and camera.
+using RobotBinding = std::function<void(const Task&, learner::WhirlTask*)>;
+
 /// Runs WHIRL with `config` on `setup` in the store at `dir`: a new one, or — when `dir` already
 /// holds a record — the interrupted run resumed (the record must be what `config` draws).
 /// `progress` gets the samples done of `total` (counting the record's). Returns the record.
+/// Throws twin::RobotUnavailable when a robot is lost (the sample is recorded as not executed).
 std::vector<learner::SampleRecord> RunExperiment(
     const learner::WhirlConfig& config, const SimSetup& setup, const std::filesystem::path& dir,
-    const std::function<void(int done, int total)>& progress = {}, const TaskFilter& include = {});
+    const std::function<void(int done, int total)>& progress = {}, const TaskFilter& include = {},
+    const RobotBinding& bind = {});
 
 /// Samples an experiment with `config` draws on `setup`'s tasks (train and test), all iterations.
 int SamplesPerRun(const learner::WhirlConfig& config, const SimSetup& setup, const TaskFilter& include = {});

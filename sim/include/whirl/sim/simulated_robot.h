@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "whirl/calibration/camera_model.h"
 #include "whirl/sim/execution_error.h"
@@ -44,7 +45,14 @@ class SimulatedRobot : public twin::Robot, public twin::SuccessJudge {
                  const SimulatedRobotOptions& options = {});
   std::string name() const override { return "simulated:" + task_.name; }
   twin::RobotVideo Execute(const twin::ScreenedTrajectory& trajectory, std::uint64_t episode_seed) override;
+  /// Execute's episode for a trajectory the robot side received (`whirl sim serve`,
+  /// sim/served_stretch.h): a robot executes what it is sent; the screen is the learner's.
+  twin::RobotVideo Play(const twin::Trajectory& trajectory, std::uint64_t episode_seed);
   std::optional<bool> LastSuccess() const override;
+  /// Evaluation only: the object joint's position and the gripper's state at each frame of the
+  /// last episode (a halted episode's success is judged at its last frame).
+  const std::vector<double>& last_object_positions() const { return last_object_q_; }
+  const std::vector<bool>& last_gripper_closed() const { return last_gripper_closed_; }
   /// Evaluation only, as LastSuccess.
   const EpisodeOutcome& last_outcome() const { return last_outcome_; }
   /// The camera model of the frames (the task's, scaled).
@@ -58,6 +66,8 @@ class SimulatedRobot : public twin::Robot, public twin::SuccessJudge {
   calibration::CameraModel camera_;
   bool has_outcome_ = false;
   EpisodeOutcome last_outcome_;
+  std::vector<double> last_object_q_;
+  std::vector<bool> last_gripper_closed_;
 };
 
 }  // namespace whirl::sim

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -62,13 +63,22 @@ struct RobotVideo {
   std::string stop_reason;
 };
 
+/// Thrown by Robot::Execute when the robot cannot execute now for a reason outside the sample:
+/// the link to it is lost, its runstop is pressed, it is not homed. The sample is not executed;
+/// the learner records it so and stops, to be resumed when the robot is back.
+class RobotUnavailable : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 class Robot {
  public:
   virtual ~Robot() = default;
   virtual std::string name() const = 0;
   /// Executes the trajectory from the start posture and returns to it (the trajectory ends
   /// there: docs/notation.md). `episode_seed` seeds whatever the robot simulates (rendering noise), so that a
-  /// resumed experiment repeats an episode exactly; a real robot ignores it.
+  /// resumed experiment repeats an episode exactly; a real robot ignores it. A robot that refuses
+  /// the trajectory returns no frames, stopped, with its reason; throws RobotUnavailable.
   virtual RobotVideo Execute(const ScreenedTrajectory& trajectory, std::uint64_t episode_seed) = 0;
 };
 

@@ -1,0 +1,122 @@
+// A twin::Robot over the link: execute, wait on the state stream, fetch the result.
+
+#include <algorithm>
+
+#include "whirl/link/client.h"
+#include "whirl/link/twin_wire.h"
+
+namespace whirl::link {
+
+using nlohmann::json;
+
+namespace {
+
+// The robot's joints are the model's (and the gripper): the learner's twin screens for this robot.
+void RequireModelJoints(const twin::RobotModel& model, const RobotDescription& robot, const std::string& where) {
+  const RobotDescription expected = DescribeModel(model, json());
+  for (const JointLimits& j : expected.joints) {
+    if (robot.Find(j.name) == nullptr) {
+      throw std::invalid_argument(where + ": the robot has no joint '" + j.name + "', which the twin's model (" +
+                                  model.name() + ") moves");
+    }
+  }
+}
+
+bool Retryable(ErrorCode code) {
+  return code == ErrorCode::kNoSession || code == ErrorCode::kStaleSeq || code == ErrorCode::kExpired;
+}
+
+}  // namespace
+
+LinkRobot::LinkRobot(const twin::RobotModel& model, const ClientOptions& options) : model_(model), client_(options) {
+  client_.Connect();
+  RequireModelJoints(model_, client_.robot(), "robot at " + options.connect);
+  camera_ = CameraFromInfoJson(client_.hello().value("camera", json()));
+}
+
+std::string LinkRobot::name() const { return "stretch:" + client_.robot().name; }
+
+Eigen::VectorXd LinkRobot::CurrentPositions() {
+  if (!client_.connected()) client_.Connect();
+  const auto s = client_.WaitForState([](const RobotState&) { return true; }, 2.0);
+  if (!s) throw LinkLost("no state from the robot in 2 s");
+  std::vector<double> reading;
+  for (const JointLimits& j : client_.robot().joints) {
+    const auto it = s->joints.find(j.name);
+    reading.push_back(it == s->joints.end() ? 0.0 : it->second);
+  }
+  return ModelPositions(model_, client_.robot(), reading);
+}
+
+twin::RobotVideo LinkRobot::Execute(const twin::ScreenedTrajectory& screened, std::uint64_t episode_seed) {
+  last_success_.reset();
+  const twin::Trajectory& trajectory = screened.trajectory();
+  const json fields = {{"trajectory", ToJson(ToWire(model_, trajectory))},
+                       {"sim", SimFields(trajectory, episode_seed)}};
+  Reply accepted;
+  for (int attempt = 0;; ++attempt) {
+    if (!client_.connected()) client_.Connect();
+    accepted = client_.Request(MessageType::kExecute, fields, -1, /*ttl=*/true);
+    const auto refusal = RefusalOf(accepted.header);
+    if (!refusal) break;
+    const std::string why = std::string(ToString(refusal->code)) + ": " + refusal->message;
+    if (Retryable(refusal->code) && attempt == 0) {
+      client_.Connect();
+      continue;
+    }
+    if (refusal->code == ErrorCode::kRunstopped || refusal->code == ErrorCode::kNotHomed || Retryable(refusal->code)) {
+      throw LinkLost("the robot cannot execute now: " + why);
+    }
+    twin::RobotVideo refused;
+    refused.stopped = true;
+    refused.stop_reason = "refused by the robot: " + why;
+    return refused;
+  }
+  const std::int64_t seq = accepted.header["seq"].get<std::int64_t>();
+  // The robot's own motion time, and slack for a slow start; a robot still moving after that is stopped.
+  const double limit_s = 2.0 * trajectory.duration_s() + 60.0;
+  const auto end = client_.WaitForState(
+      [seq](const RobotState& s) { return s.episode_seq == seq && !s.moving; }, limit_s);
+  if (!end) {
+    client_.Request(MessageType::kStop);
+    client_.WaitForState([seq](const RobotState& s) { return s.episode_seq == seq && !s.moving; }, 5.0);
+  }
+  return Fetch(seq);
+}
+
+twin::RobotVideo LinkRobot::Fetch(std::int64_t execute_seq) {
+  const Reply r = client_.Request(MessageType::kResult, {{"execute_seq", execute_seq}}, client_.options().result_timeout_s);
+  if (const auto refusal = RefusalOf(r.header)) {
+    throw LinkLost("the robot did not give episode " + std::to_string(execute_seq) + "'s result: " +
+                   ToString(refusal->code) + ": " + refusal->message);
+  }
+  const json& h = r.header;
+  const std::string where = "result of episode " + std::to_string(execute_seq);
+  if (!h.contains("t") || !h["t"].is_array() || !h.contains("q") || !h["q"].is_array() ||
+      h["q"].size() != h["t"].size() || r.frames.size() != 2 * h["t"].size() || !h.contains("stopped") ||
+      !h["stopped"].is_boolean()) {
+    throw std::invalid_argument(where + ": needs lists 't' and 'q' of one length, 'stopped', and two frames per entry");
+  }
+  std::vector<std::string> joints;
+  if (h.contains("joints")) joints = h["joints"].get<std::vector<std::string>>();
+  RobotDescription order;
+  for (const std::string& name : joints) order.joints.push_back({name, 0, 0, 1});
+  twin::RobotVideo video;
+  for (std::size_t i = 0; i < h["t"].size(); ++i) {
+    const std::string frame = where + ", frame " + std::to_string(i);
+    video.t_s.push_back(h["t"][i].get<double>());
+    video.q_robot.push_back(ModelPositions(model_, order, h["q"][i].get<std::vector<double>>()));
+    video.colour.push_back(DecodePng(r.frames[2 * i], CV_8UC3, frame + " colour"));
+    video.depth.push_back(DecodePng(r.frames[2 * i + 1], CV_16UC1, frame + " depth"));
+  }
+  video.stopped = h["stopped"].get<bool>();
+  if (video.stopped && h.contains("stop_reason") && h["stop_reason"].is_string()) {
+    video.stop_reason = h["stop_reason"].get<std::string>();
+  }
+  if (h.contains("sim") && h["sim"].is_object() && h["sim"].contains("success") && h["sim"]["success"].is_boolean()) {
+    last_success_ = h["sim"]["success"].get<bool>();
+  }
+  return video;
+}
+
+}  // namespace whirl::link

@@ -1,0 +1,84 @@
+#pragma once
+/// @file The simulated Stretch behind the link's robot server (`whirl sim serve`,
+/// docs/robot-link.md, "The simulated Stretch"): the same SimulatedRobot the in-process runs use
+/// (physics, execution error, the task's camera), as a link::RobotBackend. Each episode is
+/// simulated whole when it is accepted (in a worker thread, the frames encoded as PNG as a
+/// camera would while the robot moves) and then played by the wall clock, `time_scale` times
+/// faster than real time, so that the watchdog, `stop` and the runstop cut it where they act: a
+/// halted episode keeps the frames up to that moment, and its success is judged on the kitchen
+/// at its last frame. Between episodes the simulated lab puts the kitchen and the robot back at
+/// the task's start (a real robot stays where it stopped).
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "whirl/link/server.h"
+#include "whirl/sim/kitchen_view.h"
+#include "whirl/sim/simulated_robot.h"
+#include "whirl/sim/task.h"
+#include "whirl/twin/robot_model.h"
+
+namespace whirl::sim {
+
+struct ServedStretchOptions {
+  /// The simulated robot: the same options as the in-process runs' (SimTaskOptions::robot).
+  SimulatedRobotOptions robot;
+  /// The episode plays this many times faster than real time (> 0; tests use more than 1).
+  double time_scale = 1.0;
+  /// Whether the robot starts homed (`home` on the server's stdin homes it).
+  bool homed = true;
+};
+
+class ServedStretch : public link::RobotBackend {
+ public:
+  /// Keeps references to `task` and `robot`; throws std::invalid_argument for bad options.
+  ServedStretch(const Task& task, const twin::RobotModel& robot, const ServedStretchOptions& options = {});
+  ~ServedStretch() override;
+
+  /// A person at the robot (any thread): the runstop button and homing.
+  void PressRunstop() { runstopped_ = true; }
+  void ReleaseRunstop() { runstopped_ = false; }
+  void Home() { homed_ = true; }
+
+  link::RobotDescription Describe() const override;
+  nlohmann::json HelloExtra() const override;
+  std::vector<double> Joints() override;
+  bool Homed() override { return homed_; }
+  bool Runstopped() override { return runstopped_; }
+  std::optional<link::Refusal> Accept(const link::JointTrajectory& trajectory,
+                                      const nlohmann::json& request) override;
+  void Begin(const link::JointTrajectory& trajectory, const nlohmann::json& request,
+             std::int64_t execute_seq) override;
+  void Advance(double now_s) override;
+  bool Moving() override { return moving_; }
+  void Halt(const std::string& reason) override;
+  const link::EpisodeRecord* LastEpisode() override { return has_episode_ ? &episode_ : nullptr; }
+  link::CaptureRecord Capture() override;
+
+ private:
+  struct Simulated;  // an episode simulated by the worker
+  void Finish(double played_s, const std::string* halt_reason);
+  double Played(double now_s) const;
+
+  const Task& task_;
+  const twin::RobotModel& robot_;
+  ServedStretchOptions options_;
+  SimulatedRobot sim_;
+  link::RobotDescription description_;
+  Eigen::VectorXd q_start_;
+  std::atomic<bool> homed_, runstopped_{false};
+  bool moving_ = false;
+  std::int64_t execute_seq_ = -1;
+  double now_s_ = 0;
+  double ready_s_ = -1;  // when the worker's episode began to play (robot clock); -1: not yet
+  std::thread worker_;
+  std::shared_ptr<Simulated> simulated_, accepted_;
+  bool has_episode_ = false;
+  link::EpisodeRecord episode_;
+  std::unique_ptr<SimKitchenView> capture_view_;
+};
+
+}  // namespace whirl::sim

@@ -1,0 +1,163 @@
+#include "whirl/sim/served_stretch.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "whirl/link/twin_wire.h"
+
+namespace whirl::sim {
+
+using nlohmann::json;
+
+// An episode the worker simulated: the video, the truth at each frame, the encoded frames.
+struct ServedStretch::Simulated {
+  twin::Trajectory trajectory;
+  std::uint64_t seed = 0;
+  std::atomic<bool> done{false};
+  twin::RobotVideo video;
+  std::vector<double> object_q;
+  std::vector<bool> gripper_closed;
+  bool success = false;
+  std::vector<std::string> colour_png, depth_png;
+  std::string error;
+};
+
+namespace {
+const ServedStretchOptions& CheckedServed(const ServedStretchOptions& o) {
+  if (!(o.time_scale > 0)) throw std::invalid_argument("ServedStretchOptions: time_scale must be > 0");
+  return o;
+}
+}  // namespace
+
+ServedStretch::ServedStretch(const Task& task, const twin::RobotModel& robot, const ServedStretchOptions& options)
+    : task_(task),
+      robot_(robot),
+      options_(CheckedServed(options)),
+      sim_(task, robot, options.robot),
+      description_(link::DescribeModel(robot, link::CameraInfoJson(sim_.camera()))),
+      q_start_(StartPositions(task, robot)),
+      homed_(options.homed) {
+  description_.name = "simulated Stretch (" + robot.name() + ") in " + task.name;
+}
+
+ServedStretch::~ServedStretch() {
+  if (worker_.joinable()) worker_.join();
+}
+
+link::RobotDescription ServedStretch::Describe() const { return description_; }
+
+json ServedStretch::HelloExtra() const {
+  return {{"sim", {{"task", task_.name}, {"time_scale", options_.time_scale}}}};
+}
+
+double ServedStretch::Played(double now_s) const {
+  return ready_s_ < 0 ? -1.0 : (now_s - ready_s_) * options_.time_scale;
+}
+
+std::vector<double> ServedStretch::Joints() {
+  if (!moving_ || ready_s_ < 0) return link::WirePositions(robot_, q_start_, false);
+  const twin::RobotVideo& v = simulated_->video;
+  const double t = Played(now_s_);
+  std::size_t i = 0;
+  while (i + 1 < v.t_s.size() && v.t_s[i + 1] <= t) ++i;
+  if (i + 1 >= v.t_s.size()) return link::WirePositions(robot_, v.q_robot.back(), simulated_->gripper_closed.back());
+  const double f = std::clamp((t - v.t_s[i]) / (v.t_s[i + 1] - v.t_s[i]), 0.0, 1.0);
+  return link::WirePositions(robot_, v.q_robot[i] + f * (v.q_robot[i + 1] - v.q_robot[i]),
+                             simulated_->gripper_closed[i]);
+}
+
+std::optional<link::Refusal> ServedStretch::Accept(const link::JointTrajectory& trajectory, const json& request) {
+  auto next = std::make_shared<Simulated>();
+  const json sim = request.value("sim", json::object());
+  try {
+    next->trajectory = link::FromWire(robot_, trajectory, sim, q_start_);
+  } catch (const std::invalid_argument& e) {
+    return link::Refusal{link::ErrorCode::kBadMessage, e.what()};
+  }
+  if (sim.is_object() && sim.contains("episode_seed")) {
+    if (!sim["episode_seed"].is_number_unsigned()) {
+      return link::Refusal{link::ErrorCode::kBadMessage, "sim.episode_seed: must be a whole number >= 0"};
+    }
+    next->seed = sim["episode_seed"].get<std::uint64_t>();
+  }
+  accepted_ = std::move(next);
+  return std::nullopt;
+}
+
+void ServedStretch::Begin(const link::JointTrajectory&, const json&, std::int64_t execute_seq) {
+  if (worker_.joinable()) worker_.join();  // a halted episode's simulation still running
+  simulated_ = std::move(accepted_);
+  execute_seq_ = execute_seq;
+  moving_ = true;
+  ready_s_ = -1;
+  std::shared_ptr<Simulated> s = simulated_;
+  worker_ = std::thread([this, s] {
+    try {
+      s->video = sim_.Play(s->trajectory, s->seed);
+      s->object_q = sim_.last_object_positions();
+      s->gripper_closed = sim_.last_gripper_closed();
+      s->success = sim_.LastSuccess().value_or(false);
+      for (std::size_t i = 0; i < s->video.colour.size(); ++i) {
+        s->colour_png.push_back(link::EncodePng(s->video.colour[i]));
+        s->depth_png.push_back(link::EncodePng(s->video.depth[i]));
+      }
+    } catch (const std::exception& e) {
+      s->error = e.what();
+    }
+    s->done.store(true, std::memory_order_release);
+  });
+}
+
+void ServedStretch::Advance(double now_s) {
+  now_s_ = now_s;
+  if (!moving_) return;
+  if (ready_s_ < 0 && simulated_->done.load(std::memory_order_acquire)) {
+    if (!simulated_->error.empty()) {
+      const std::string reason = "simulator error: " + simulated_->error;
+      Finish(-1, &reason);
+      return;
+    }
+    ready_s_ = now_s;
+  }
+  if (ready_s_ >= 0 && Played(now_s) >= simulated_->video.t_s.back()) Finish(simulated_->video.t_s.back(), nullptr);
+}
+
+void ServedStretch::Halt(const std::string& reason) {
+  if (moving_) Finish(Played(now_s_), &reason);
+}
+
+// The episode's record: every frame when it ran to its end, those up to `played_s` when halted.
+void ServedStretch::Finish(double played_s, const std::string* halt_reason) {
+  const Simulated& s = *simulated_;
+  link::EpisodeRecord e;
+  e.execute_seq = execute_seq_;
+  const bool ready = ready_s_ >= 0;
+  for (std::size_t i = 0; ready && i < s.video.t_s.size() && s.video.t_s[i] <= played_s + 1e-9; ++i) {
+    e.t_s.push_back(s.video.t_s[i]);
+    e.q.push_back(link::WirePositions(robot_, s.video.q_robot[i], s.gripper_closed[i]));
+    e.colour_png.push_back(s.colour_png[i]);
+    e.depth_png.push_back(s.depth_png[i]);
+  }
+  bool success = false;
+  if (halt_reason != nullptr) {
+    e.stopped = true;
+    e.stop_reason = *halt_reason;
+    success = !e.t_s.empty() && IsSuccess(task_, s.object_q[e.t_s.size() - 1]);
+  } else {
+    e.stopped = s.video.stopped;
+    e.stop_reason = s.video.stop_reason;
+    success = s.success;
+  }
+  e.extra = {{"sim", {{"task", task_.name}, {"success", success}}}};
+  episode_ = std::move(e);
+  has_episode_ = true;
+  moving_ = false;
+}
+
+link::CaptureRecord ServedStretch::Capture() {
+  if (!capture_view_) capture_view_ = std::make_unique<SimKitchenView>(task_, robot_, options_.robot.scale);
+  const RgbdFrame f = capture_view_->Render(KitchenPositions(task_, task_.object_start), &q_start_, options_.robot.rgbd);
+  return {link::WirePositions(robot_, q_start_, false), link::EncodePng(f.colour_bgr), link::EncodePng(f.depth_mm)};
+}
+
+}  // namespace whirl::sim
