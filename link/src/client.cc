@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <random>
 
@@ -28,6 +29,18 @@ std::string NewSessionName() {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "learner-%d-%08x", static_cast<int>(getpid()), rd());
   return buf;
+}
+
+// Whether `socket` has a message within `ms`; a signal's interruption counts as none.
+bool PollIn(zmq::socket_t& socket, int ms) {
+  zmq::pollitem_t item{socket.handle(), 0, ZMQ_POLLIN, 0};
+  try {
+    zmq::poll(&item, 1, std::chrono::milliseconds(ms));
+  } catch (const zmq::error_t& e) {
+    if (e.num() != EINTR) throw;
+    return false;
+  }
+  return (item.revents & ZMQ_POLLIN) != 0;
 }
 
 std::string StateEndpoint(const std::string& connect, int port) {
@@ -109,9 +122,7 @@ Reply LinkClient::RequestLocked(MessageType type, json fields, double timeout_s,
   for (;;) {
     const double left = deadline - Clock();
     if (left <= 0) throw lost("no reply");
-    zmq::pollitem_t item{dealer.handle(), 0, ZMQ_POLLIN, 0};
-    zmq::poll(&item, 1, std::chrono::milliseconds(std::max(1, static_cast<int>(left * 1e3))));
-    if (!(item.revents & ZMQ_POLLIN)) continue;
+    if (!PollIn(dealer, std::max(1, static_cast<int>(left * 1e3)))) continue;
     std::vector<zmq::message_t> parts;
     if (!zmq::recv_multipart(dealer, std::back_inserter(parts))) continue;
     if (parts.empty()) continue;
@@ -207,9 +218,7 @@ std::optional<RobotState> LinkClient::WaitForState(const std::function<bool(cons
       throw LinkLost("no state from " + options_.connect + " for " + std::to_string(now - last_heard) + " s");
     }
     if (now - start > timeout_s) return std::nullopt;
-    zmq::pollitem_t item{sub.handle(), 0, ZMQ_POLLIN, 0};
-    zmq::poll(&item, 1, std::chrono::milliseconds(20));
-    if (!(item.revents & ZMQ_POLLIN)) continue;
+    if (!PollIn(sub, 20)) continue;
     zmq::message_t m;
     if (!sub.recv(m, zmq::recv_flags::dontwait)) continue;
     last_heard = Clock();

@@ -3,6 +3,7 @@
 
 #include "whirl/link/server.h"
 
+#include <cerrno>
 #include <chrono>
 #include <regex>
 #include <stdexcept>
@@ -168,7 +169,12 @@ void ServerState::Run(const std::atomic<bool>& quit) {
   std::vector<zmq::pollitem_t> items = {{router.handle(), 0, ZMQ_POLLIN, 0}};
   if (zap) items.push_back({zap.handle(), 0, ZMQ_POLLIN, 0});
   while (!quit.load()) {
-    zmq::poll(items.data(), items.size(), std::chrono::milliseconds(5));
+    try {
+      zmq::poll(items.data(), items.size(), std::chrono::milliseconds(5));
+    } catch (const zmq::error_t& e) {
+      if (e.num() != EINTR) throw;
+      continue;  // a signal (SIGTERM, the runstop's SIGUSR1): the loop looks at it
+    }
     if (items.size() > 1 && (items[1].revents & ZMQ_POLLIN)) AnswerZap();
     if (items[0].revents & ZMQ_POLLIN) ReceiveRequest();
     Tick();
