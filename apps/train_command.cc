@@ -60,7 +60,7 @@ RobotChoice ReadRobotChoice(const YAML::Node& v, const YamlFields& r) {
       } else if (key == "robot.connect") {
         c.connect = r.String(kv.second, key);
       } else if (key == "robot.keys") {
-        c.keys = r.ResolvePath(kv.second, key);
+        c.keys = fs::absolute(r.ResolvePath(kv.second, key));
         if (!fs::is_directory(c.keys)) r.Fail(key, "names " + c.keys.string() + ", which is not a folder");
       } else {
         r.Unknown(key);
@@ -87,7 +87,7 @@ Experiment LoadExperimentYaml(const fs::path& path) {
   if (!root.IsMap()) throw std::invalid_argument(file + ": not a YAML mapping");
   const YamlFields r(file);
   auto resolve = [&](const YAML::Node& v, const std::string& key) {
-    const fs::path p = r.ResolvePath(v, key);
+    const fs::path p = fs::absolute(r.ResolvePath(v, key));  // --resume reads it from another folder
     if (!fs::is_regular_file(p)) r.Fail(key, "names " + p.string() + ", which is not a file");
     return p;
   };

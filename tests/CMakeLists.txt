@@ -58,6 +58,26 @@ add_executable(link_tests
 target_link_libraries(link_tests PRIVATE whirl::link GTest::gtest_main)
 gtest_discover_tests(link_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
+# The link against `whirl sim serve` in a child process on loopback (tests/link/*.py, pyzmq from
+# Debian's python3-zmq, hence Debian's interpreter): every refusal and the keys; the watchdog
+# after a killed or silent client, 20 times each; `whirl train` over the link equals the
+# in-process run, and still does after 20 server kills at random moments and --resume.
+find_program(WHIRL_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+set(serve_drawer $<TARGET_FILE:whirl> sim serve --task ${PROJECT_SOURCE_DIR}/assets/tasks/drawer_a.yaml)
+add_test(NAME link.conformance
+         COMMAND ${WHIRL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/link/conformance.py
+                 --keygen "$<TARGET_FILE:whirl> link keygen" -- ${serve_drawer})
+add_test(NAME link.faults.watchdog
+         COMMAND ${WHIRL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/link/faults.py watchdog --repeat 20 -- ${serve_drawer})
+add_test(NAME link.train_equals_in_process
+         COMMAND ${WHIRL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/link/faults.py train --kills 0
+                 --whirl $<TARGET_FILE:whirl> --task ${PROJECT_SOURCE_DIR}/assets/tasks/drawer_a.yaml)
+add_test(NAME link.faults.train
+         COMMAND ${WHIRL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/link/faults.py train --kills 20
+                 --whirl $<TARGET_FILE:whirl> --task ${PROJECT_SOURCE_DIR}/assets/tasks/drawer_a.yaml)
+set_tests_properties(link.conformance link.faults.watchdog link.train_equals_in_process PROPERTIES TIMEOUT 900)
+set_tests_properties(link.faults.train PROPERTIES TIMEOUT 1800)
+
 add_executable(twin_tests
   twin/collision_geometry_test.cc
   twin/config_test.cc

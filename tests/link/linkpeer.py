@@ -22,8 +22,11 @@ READY = re.compile(r" on (tcp://[0-9.]+:[0-9]+) \(state on port ([0-9]+)")
 class RobotSide:
     """The robot side as a child process on loopback, started and stopped by PID."""
 
-    def __init__(self, argv, extra=(), ready_timeout_s=120):
-        self.argv = list(argv) + ["--bind", "tcp://127.0.0.1:0", "--state-port", "0"] + list(extra)
+    def __init__(self, argv, extra=(), ready_timeout_s=120, replace_bind=False):
+        """`extra` follows the command; with `replace_bind` it gives --bind and --state-port itself
+        (a robot side restarted on the same ports), otherwise both are free ports on loopback."""
+        bind = [] if replace_bind else ["--bind", "tcp://127.0.0.1:0", "--state-port", "0"]
+        self.argv = list(argv) + bind + list(extra)
         self.proc = subprocess.Popen(self.argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                      stderr=subprocess.STDOUT, text=True, bufsize=1)
         self.lines = []
