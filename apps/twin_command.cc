@@ -25,6 +25,7 @@
 #include "whirl/prior/prior_file.h"
 #include "whirl/twin/config.h"
 #include "whirl/twin/dry_run.h"
+#include "whirl/twin/robot.h"
 #include "whirl/twin/robot_model.h"
 #include "whirl/twin/scene.h"
 #include "whirl/twin/screen.h"
@@ -129,6 +130,12 @@ void RunDryRun(const DryRunArgs& a, bool clearance_given, bool contact_given) {
       !a.samples.empty() ? twin::ReadSamplesJsonl(a.samples)
                          : twin::ResidualsAround(prior::LoadPriorPsi(a.prior),
                                                  ParseList(a.sigma, "--sigma"), a.count, a.seed);
+  // A start that fails the screen would reject every sample at step 0: say so once.
+  if (const twin::Verdict start = twin::SafetyFilter(screen).CheckStart(q0); !start.ok) {
+    throw std::invalid_argument(twin::StartPostureMessage(start) +
+                                (a.start.empty() ? " (without --start every joint is at 0 within its limits; give --start joints.yaml)"
+                                                 : " (--start " + a.start + ")"));
+  }
   std::vector<twin::Trajectory> trajectories;
   std::vector<twin::Verdict> verdicts;
   Progress progress("screening", static_cast<int>(psis.size()));

@@ -44,3 +44,16 @@ if(fcl_FOUND AND octomap_FOUND)
 else()
   message(STATUS "FCL or octomap not found (libfcl-dev, liboctomap-dev): bench_screen_fcl is not built")
 endif()
+
+# The Stretch link on loopback (issue 18): episode overhead and the state stream.
+add_executable(bench_link bench_link.cc)
+target_link_libraries(bench_link PRIVATE whirl::link whirl::sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(bench_link PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# A seeded random mutator over link messages against a RobotServer (issue 18); ctest runs 20 s of
+# it, the benchmark run 600 s (docs/robot-link.md, "Fuzzing").
+pkg_check_modules(BENCH_ZMQ REQUIRED IMPORTED_TARGET libzmq)
+add_executable(fuzz_link fuzz_link.cc)
+target_link_libraries(fuzz_link PRIVATE whirl::link PkgConfig::BENCH_ZMQ CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_test(NAME link.fuzz_20s COMMAND fuzz_link --seconds 20)
+set_tests_properties(link.fuzz_20s PROPERTIES TIMEOUT 300)

@@ -232,8 +232,19 @@ twin::RobotVideo CutVideo(const twin::RobotVideo& video, int n) {
 void Whirl::ScreenAndExecute(const WhirlTask& task, const std::vector<cv::Mat>& human,
                              std::uint64_t augment_seed, std::uint64_t seed,
                              SampleRecord& r) const {
-  const twin::Trajectory trajectory =
-      twin::MakeTrajectory(*task.robot, *task.ik, task.q_start, r.psi, task.trajectory);
+  twin::Trajectory trajectory;
+  try {
+    // The start is where the robot says it is (a robot that does not report: the task's).
+    const Eigen::VectorXd q_start = task.robot_io->ReportedPositions().value_or(task.q_start);
+    if (const twin::Verdict start = task.filter->CheckStart(q_start); !start.ok) {
+      throw twin::StartPostureRejected("task '" + task.name + "': " + twin::StartPostureMessage(start));
+    }
+    trajectory = twin::MakeTrajectory(*task.robot, *task.ik, q_start, r.psi, task.trajectory);
+  } catch (const twin::RobotUnavailable& e) {
+    r.robot_error = e.what();
+    store_.Append(r);
+    throw;
+  }
   twin::Verdict verdict;
   const std::optional<twin::ScreenedTrajectory> screened = task.filter->Check(trajectory, &verdict);
   r.verdict = verdict.ok ? "ok" : verdict.reason;

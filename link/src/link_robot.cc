@@ -1,6 +1,8 @@
 // A twin::Robot over the link: execute, wait on the state stream, fetch the result.
 
 #include <algorithm>
+#include <chrono>
+#include <future>
 
 #include "whirl/link/client.h"
 #include "whirl/link/twin_wire.h"
@@ -36,10 +38,10 @@ LinkRobot::LinkRobot(const twin::RobotModel& model, const ClientOptions& options
 
 std::string LinkRobot::name() const { return "stretch:" + client_.robot().name; }
 
-Eigen::VectorXd LinkRobot::CurrentPositions() {
+std::optional<Eigen::VectorXd> LinkRobot::ReportedPositions() {
   if (!client_.connected()) client_.Connect();
-  const auto s = client_.WaitForState([](const RobotState&) { return true; }, 2.0);
-  if (!s) throw LinkLost("no state from the robot in 2 s");
+  const auto s = client_.WaitForState([](const RobotState& state) { return !state.moving; }, 5.0);
+  if (!s) throw LinkLost("the robot at " + client_.options().connect + " is still moving after 5 s (another session?)");
   std::vector<double> reading;
   for (const JointLimits& j : client_.robot().joints) {
     const auto it = s->joints.find(j.name);
@@ -73,19 +75,39 @@ twin::RobotVideo LinkRobot::Execute(const twin::ScreenedTrajectory& screened, st
     return refused;
   }
   const std::int64_t seq = accepted.header["seq"].get<std::int64_t>();
-  // The robot's own motion time, and slack for a slow start; a robot still moving after that is stopped.
+  // The frames are fetched as the robot records them, so that only the last few remain when it
+  // stops. The robot's own motion time and slack for a slow start bound the wait; a robot still
+  // moving after that is stopped.
   const double limit_s = 2.0 * trajectory.duration_s() + 60.0;
-  const auto end = client_.WaitForState(
-      [seq](const RobotState& s) { return s.episode_seq == seq && !s.moving; }, limit_s);
-  if (!end) {
-    client_.Request(MessageType::kStop);
-    client_.WaitForState([seq](const RobotState& s) { return s.episode_seq == seq && !s.moving; }, 5.0);
+  const auto started = std::chrono::steady_clock::now();
+  twin::RobotVideo video;
+  bool stop_sent = false;
+  for (;;) {
+    const std::size_t have = video.t_s.size();
+    const double left = limit_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const auto s = client_.WaitForState(
+        [&](const RobotState& st) {
+          return st.episode_seq == seq && (!st.moving || static_cast<std::size_t>(st.frames) > have);
+        },
+        stop_sent ? 5.0 : std::max(0.0, left));
+    if (!s && !stop_sent) {
+      client_.Request(MessageType::kStop);
+      stop_sent = true;
+      continue;
+    }
+    if (Fetch(seq, /*partial=*/s && s->moving, &video)) break;
+    if (!s) throw LinkLost("the robot still moves 5 s after `stop`");
   }
-  return Fetch(seq);
+  return video;
 }
 
-twin::RobotVideo LinkRobot::Fetch(std::int64_t execute_seq) {
-  const Reply r = client_.Request(MessageType::kResult, {{"execute_seq", execute_seq}}, client_.options().result_timeout_s);
+// The episode's frames from those `video` has on; true when the episode is complete (its stop
+// reason and the simulator's success label read).
+bool LinkRobot::Fetch(std::int64_t execute_seq, bool partial, twin::RobotVideo* video) {
+  const std::size_t from = video->t_s.size();
+  const Reply r = client_.Request(MessageType::kResult,
+                                  {{"execute_seq", execute_seq}, {"from_frame", from}, {"partial", partial}},
+                                  client_.options().result_timeout_s);
   if (const auto refusal = RefusalOf(r.header)) {
     throw LinkLost("the robot did not give episode " + std::to_string(execute_seq) + "'s result: " +
                    ToString(refusal->code) + ": " + refusal->message);
@@ -93,30 +115,32 @@ twin::RobotVideo LinkRobot::Fetch(std::int64_t execute_seq) {
   const json& h = r.header;
   const std::string where = "result of episode " + std::to_string(execute_seq);
   if (!h.contains("t") || !h["t"].is_array() || !h.contains("q") || !h["q"].is_array() ||
-      h["q"].size() != h["t"].size() || r.frames.size() != 2 * h["t"].size() || !h.contains("stopped") ||
-      !h["stopped"].is_boolean()) {
-    throw std::invalid_argument(where + ": needs lists 't' and 'q' of one length, 'stopped', and two frames per entry");
+      h["q"].size() != h["t"].size() || r.frames.size() != 2 * h["t"].size() || !h.contains("complete") ||
+      !h["complete"].is_boolean()) {
+    throw std::invalid_argument(where + ": needs lists 't' and 'q' of one length, 'complete', and two frames per entry");
   }
   std::vector<std::string> joints;
   if (h.contains("joints")) joints = h["joints"].get<std::vector<std::string>>();
   RobotDescription order;
   for (const std::string& name : joints) order.joints.push_back({name, 0, 0, 1});
-  twin::RobotVideo video;
   for (std::size_t i = 0; i < h["t"].size(); ++i) {
-    const std::string frame = where + ", frame " + std::to_string(i);
-    video.t_s.push_back(h["t"][i].get<double>());
-    video.q_robot.push_back(ModelPositions(model_, order, h["q"][i].get<std::vector<double>>()));
-    video.colour.push_back(DecodePng(r.frames[2 * i], CV_8UC3, frame + " colour"));
-    video.depth.push_back(DecodePng(r.frames[2 * i + 1], CV_16UC1, frame + " depth"));
+    const std::string frame = where + ", frame " + std::to_string(from + i);
+    video->t_s.push_back(h["t"][i].get<double>());
+    video->q_robot.push_back(ModelPositions(model_, order, h["q"][i].get<std::vector<double>>()));
+    // Colour and depth decoded side by side (the last frame's decoding is what the learner waits for).
+    auto colour = std::async(std::launch::async, [&] { return DecodePng(r.frames[2 * i], CV_8UC3, frame + " colour"); });
+    video->depth.push_back(DecodePng(r.frames[2 * i + 1], CV_16UC1, frame + " depth"));
+    video->colour.push_back(colour.get());
   }
-  video.stopped = h["stopped"].get<bool>();
-  if (video.stopped && h.contains("stop_reason") && h["stop_reason"].is_string()) {
-    video.stop_reason = h["stop_reason"].get<std::string>();
+  if (!h["complete"].get<bool>()) return false;
+  video->stopped = h.value("stopped", false);
+  if (video->stopped && h.contains("stop_reason") && h["stop_reason"].is_string()) {
+    video->stop_reason = h["stop_reason"].get<std::string>();
   }
   if (h.contains("sim") && h["sim"].is_object() && h["sim"].contains("success") && h["sim"]["success"].is_boolean()) {
     last_success_ = h["sim"]["success"].get<bool>();
   }
-  return video;
+  return true;
 }
 
 }  // namespace whirl::link

@@ -189,7 +189,8 @@ json ToJson(const RobotState& s) {
           {"runstopped", s.runstopped},
           {"stop_reason", s.stop_reason ? json(*s.stop_reason) : json(nullptr)},
           {"last_seq", s.last_seq},
-          {"episode_seq", s.episode_seq}};
+          {"episode_seq", s.episode_seq},
+          {"frames", s.frames}};
 }
 
 RobotState RobotStateFromJson(const json& j) {
@@ -217,6 +218,11 @@ RobotState RobotStateFromJson(const json& j) {
   const json& episode = Require(j, "episode_seq", "state");
   if (!episode.is_number_integer()) throw std::invalid_argument("state: field 'episode_seq' must be an integer");
   s.episode_seq = episode.get<std::int64_t>();
+  const json& frames = Require(j, "frames", "state");
+  if (!frames.is_number_integer() || frames.get<std::int64_t>() < 0) {
+    throw std::invalid_argument("state: field 'frames' must be an integer >= 0");
+  }
+  s.frames = frames.get<int>();
   return s;
 }
 

@@ -4,6 +4,7 @@
 #include "whirl/link/server.h"
 
 #include <cerrno>
+#include <algorithm>
 #include <chrono>
 #include <regex>
 #include <stdexcept>
@@ -135,9 +136,14 @@ void ServerState::Tick() {
       Halt(buf);
     }
   }
-  if (now >= next_state_s) {
+  // Every state_period_s, and at once when the robot stops (the learner waits on that).
+  const bool moving = backend.Moving();
+  const bool stopped = was_moving && !moving;
+  was_moving = moving;
+  if (now >= next_state_s || stopped) {
     PublishState(now);
-    next_state_s = now + options.state_period_s;
+    // On a fixed schedule (no drift from the loop's turns); after a pause, from now.
+    next_state_s = std::max(next_state_s + options.state_period_s, now);
   }
 }
 
@@ -155,9 +161,9 @@ void ServerState::PublishState(double now) {
   s.moving = backend.Moving();
   s.homed = backend.Homed();
   s.runstopped = backend.Runstopped();
-  if (const EpisodeRecord* e = backend.LastEpisode(); !s.moving && e != nullptr && e->execute_seq == episode_seq &&
-                                                      e->stopped) {
-    s.stop_reason = e->stop_reason;
+  if (const EpisodeRecord* e = backend.LastEpisode(); e != nullptr && e->execute_seq == episode_seq) {
+    if (!s.moving && e->stopped) s.stop_reason = e->stop_reason;
+    s.frames = static_cast<int>(e->t_s.size());
   }
   s.last_seq = gate.last_seq();
   s.episode_seq = episode_seq;

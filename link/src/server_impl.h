@@ -32,6 +32,7 @@ struct ServerState {
   double last_heard_s = 0;   // the open session's last admitted request
   double next_state_s = 0;
   std::int64_t episode_seq = -1;
+  bool was_moving = false;
   std::string stop_reason;
 
   double Now() const;

@@ -176,14 +176,18 @@ std::optional<Refusal> ServerState::Execute(const Request& request) {
   return std::nullopt;
 }
 
+// The episode's frames from `from_frame` on: those recorded so far while it runs (with
+// "partial": true; without it a running episode is busy), all that remain once it has ended.
 void ServerState::Result(const zmq::message_t& identity, const Request& request) {
   const Header& h = request.header;
-  if (backend.Moving()) {
+  const json& f = h.fields;
+  const bool partial = f.contains("partial") && f["partial"].is_boolean() && f["partial"].get<bool>();
+  const bool moving = backend.Moving();
+  if (moving && !partial) {
     Refuse(identity, h.seq, h.type, {ErrorCode::kBusy, "episode " + std::to_string(episode_seq) + " is still running"});
     return;
   }
   const EpisodeRecord* e = backend.LastEpisode();
-  const json& f = h.fields;
   const std::int64_t want = f.contains("execute_seq") && f["execute_seq"].is_number_integer()
                                 ? f["execute_seq"].get<std::int64_t>()
                                 : episode_seq;
@@ -192,19 +196,33 @@ void ServerState::Result(const zmq::message_t& identity, const Request& request)
            {ErrorCode::kBadMessage, "no episode with execute_seq " + std::to_string(want) + " in this session"});
     return;
   }
+  const std::size_t n = e->t_s.size();
+  std::size_t from = 0;
+  if (f.contains("from_frame")) {
+    if (!f["from_frame"].is_number_unsigned() || f["from_frame"].get<std::uint64_t>() > n) {
+      Refuse(identity, h.seq, h.type,
+             {ErrorCode::kBadMessage, "from_frame: must be a whole number in 0.." + std::to_string(n)});
+      return;
+    }
+    from = f["from_frame"].get<std::size_t>();
+  }
   std::vector<std::string> names;
   for (const JointLimits& j : description.joints) names.push_back(j.name);
   json reply = ReplyOk(h.seq, {{"execute_seq", e->execute_seq},
-                               {"stopped", e->stopped},
-                               {"stop_reason", e->stopped ? json(e->stop_reason) : json(nullptr)},
+                               {"complete", !moving},
+                               {"from_frame", from},
                                {"joints", names},
-                               {"t", e->t_s},
-                               {"q", e->q},
+                               {"t", std::vector<double>(e->t_s.begin() + from, e->t_s.end())},
+                               {"q", std::vector<std::vector<double>>(e->q.begin() + from, e->q.end())},
                                {"frame_layout", "colour_png,depth_png per frame"}});
-  for (auto it = e->extra.begin(); it != e->extra.end(); ++it) reply[it.key()] = it.value();
+  if (!moving) {
+    reply["stopped"] = e->stopped;
+    reply["stop_reason"] = e->stopped ? json(e->stop_reason) : json(nullptr);
+    for (auto it = e->extra.begin(); it != e->extra.end(); ++it) reply[it.key()] = it.value();
+  }
   std::vector<const std::string*> frames;
   static const std::string kNoDepth;
-  for (std::size_t i = 0; i < e->colour_png.size(); ++i) {
+  for (std::size_t i = from; i < n; ++i) {
     frames.push_back(&e->colour_png[i]);
     frames.push_back(i < e->depth_png.size() ? &e->depth_png[i] : &kNoDepth);
   }

@@ -90,6 +90,9 @@ void ServedStretch::Begin(const link::JointTrajectory&, const json&, std::int64_
   execute_seq_ = execute_seq;
   moving_ = true;
   ready_s_ = -1;
+  episode_ = link::EpisodeRecord{};
+  episode_.execute_seq = execute_seq;
+  has_episode_ = true;
   std::shared_ptr<Simulated> s = simulated_;
   worker_ = std::thread([this, s] {
     try {
@@ -119,38 +122,41 @@ void ServedStretch::Advance(double now_s) {
     }
     ready_s_ = now_s;
   }
-  if (ready_s_ >= 0 && Played(now_s) >= simulated_->video.t_s.back()) Finish(simulated_->video.t_s.back(), nullptr);
+  if (ready_s_ < 0) return;
+  Record(Played(now_s));
+  if (Played(now_s) >= simulated_->video.t_s.back()) Finish(simulated_->video.t_s.back(), nullptr);
+}
+
+// The frames the camera has taken by `played_s` of the episode, as they come.
+void ServedStretch::Record(double played_s) {
+  const Simulated& s = *simulated_;
+  for (std::size_t i = episode_.t_s.size(); i < s.video.t_s.size() && s.video.t_s[i] <= played_s + 1e-9; ++i) {
+    episode_.t_s.push_back(s.video.t_s[i]);
+    episode_.q.push_back(link::WirePositions(robot_, s.video.q_robot[i], s.gripper_closed[i]));
+    episode_.colour_png.push_back(s.colour_png[i]);
+    episode_.depth_png.push_back(s.depth_png[i]);
+  }
 }
 
 void ServedStretch::Halt(const std::string& reason) {
   if (moving_) Finish(Played(now_s_), &reason);
 }
 
-// The episode's record: every frame when it ran to its end, those up to `played_s` when halted.
+// The episode ends: every frame when it ran to its end, those up to `played_s` when halted.
 void ServedStretch::Finish(double played_s, const std::string* halt_reason) {
   const Simulated& s = *simulated_;
-  link::EpisodeRecord e;
-  e.execute_seq = execute_seq_;
-  const bool ready = ready_s_ >= 0;
-  for (std::size_t i = 0; ready && i < s.video.t_s.size() && s.video.t_s[i] <= played_s + 1e-9; ++i) {
-    e.t_s.push_back(s.video.t_s[i]);
-    e.q.push_back(link::WirePositions(robot_, s.video.q_robot[i], s.gripper_closed[i]));
-    e.colour_png.push_back(s.colour_png[i]);
-    e.depth_png.push_back(s.depth_png[i]);
-  }
+  if (ready_s_ >= 0) Record(played_s);
   bool success = false;
   if (halt_reason != nullptr) {
-    e.stopped = true;
-    e.stop_reason = *halt_reason;
-    success = !e.t_s.empty() && IsSuccess(task_, s.object_q[e.t_s.size() - 1]);
+    episode_.stopped = true;
+    episode_.stop_reason = *halt_reason;
+    success = !episode_.t_s.empty() && IsSuccess(task_, s.object_q[episode_.t_s.size() - 1]);
   } else {
-    e.stopped = s.video.stopped;
-    e.stop_reason = s.video.stop_reason;
+    episode_.stopped = s.video.stopped;
+    episode_.stop_reason = s.video.stop_reason;
     success = s.success;
   }
-  e.extra = {{"sim", {{"task", task_.name}, {"success", success}}}};
-  episode_ = std::move(e);
-  has_episode_ = true;
+  episode_.extra = {{"sim", {{"task", task_.name}, {"success", success}}}};
   moving_ = false;
 }
 

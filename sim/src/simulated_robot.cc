@@ -32,7 +32,8 @@ SimulatedRobot::SimulatedRobot(const Task& task, const twin::RobotModel& robot,
       robot_(robot),
       options_(Checked(options)),
       view_(task, robot, options.scale),
-      camera_(view_.camera()) {}
+      camera_(view_.camera()),
+      start_(StartPositions(task, robot)) {}
 
 twin::RobotVideo SimulatedRobot::Execute(const twin::ScreenedTrajectory& screened, std::uint64_t episode) {
   return Play(screened.trajectory(), episode);

@@ -84,8 +84,16 @@ done
 
 # Bad experiment files.
 printf 'robot: stretch\ntasks: [%s/drawer_a.yaml]\n' "$tasks" > "$work/real.yaml"
-expect_code 2 "train on a real robot" -- "$whirl" train --config "$work/real.yaml" --out "$work/r"
-expect_text "$work/err" "real.yaml: field 'robot': 'stretch' is not available" "robot refused"
+expect_code 2 "train on a stretch without an endpoint" -- "$whirl" train --config "$work/real.yaml" --out "$work/r"
+expect_text "$work/err" "real.yaml: field 'robot.connect': kind stretch needs connect: tcp://HOST:PORT" "endpoint asked for"
+printf 'robot: {kind: spot}\ntasks: [%s/drawer_a.yaml]\n' "$tasks" > "$work/spot.yaml"
+expect_code 2 "train on an unknown robot" -- "$whirl" train --config "$work/spot.yaml" --out "$work/r"
+expect_text "$work/err" "spot.yaml: field 'robot': kind 'spot' is not one of simulated, stretch" "kind refused"
+# Nobody at the endpoint: after trying for 10 s, a clear error, no experiment record.
+printf 'robot: {kind: stretch, connect: "tcp://127.0.0.1:9"}\ntasks: [%s/drawer_a.yaml]\ncalibration_poses: 6\n' "$tasks" > "$work/gone.yaml"
+expect_code 2 "train on a robot nobody serves" -- "$whirl" train --config "$work/gone.yaml" --out "$work/g"
+expect_text "$work/err" "cannot reach the robot at tcp://127.0.0.1:9" "unreachable robot named"
+[ ! -f "$work/g/experiment/record.jsonl" ] || fail "an unreachable robot left a record"
 printf 'tasks: [nowhere.yaml]\n' > "$work/missing.yaml"
 expect_code 2 "train with a missing task file" -- "$whirl" train --config "$work/missing.yaml" --out "$work/m"
 expect_text "$work/err" "missing.yaml: field 'tasks[0]'" "missing task named"

@@ -53,7 +53,8 @@ expect_code 0 "dry-run prior" -- "$whirl" dry-run --scene "$work/scene.pcd" --st
 [ -f "$work/pics/dry_run_top.png" ] || fail "no top-down picture"
 [ -f "$work/pics/dry_run_camera.png" ] || fail "no camera picture"
 # Issue 16: an obstacle 1 cm from the left finger is found at step 0, alone (A) and with
-# another 2.5 cm away (B); before, B's second point hid the first and step 0 passed.
+# another 2.5 cm away (B); before, B's second point hid the first and step 0 passed. Step 0 is
+# the start posture, so the dry run is refused once, naming the obstacle (issue 18).
 ply3() {  # ply3 FILE "x y z" ...
   local f="$1"; shift
   printf 'ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\nend_header\n' "$#" > "$f"
@@ -64,9 +65,9 @@ ply3 "$work/B.ply" "-0.283 -1.084 1.089" "0.019 -0.484 0.7894" "0.034 -0.484 0.7
 printf 'joint_lift: 0.6\njoint_arm: 0.1\n' > "$work/start16.yaml"
 echo '{"psi": [0.3, -0.75, 1.0, 0.3, -0.70, 1.0, 0.3, -0.65, 1.0, 0, 0, 0, 1]}' > "$work/s16.jsonl"
 for s in A B; do
-  expect_code 0 "dry-run issue 16 scene $s" -- "$whirl" dry-run --scene "$work/$s.ply" --start "$work/start16.yaml" --samples "$work/s16.jsonl" --out "$work/v16$s.jsonl"
-  expect_text "$work/v16$s.jsonl" '"ok":false,"reason":"scene_collision","step":0,"link":"link_gripper_finger_left","obstacle":[0.019,-0.484,0.7894]' "scene $s: the 1 cm obstacle at step 0"
-  expect_text "$work/v16$s.jsonl" 'link_gripper_finger_left is 10 mm from what the camera saw' "scene $s: the distance"
+  expect_code 2 "dry-run issue 16 scene $s" -- "$whirl" dry-run --scene "$work/$s.ply" --start "$work/start16.yaml" --samples "$work/s16.jsonl" --out "$work/v16$s.jsonl"
+  expect_text "$work/err" 'the start posture fails the screen: scene_collision at link_gripper_finger_left' "scene $s: the 1 cm obstacle at the start"
+  expect_text "$work/err" 'link_gripper_finger_left is 10 mm from what the camera saw at [0.019, -0.484, 0.789]' "scene $s: the distance and the point"
 done
 # A scene file keeps its voxel edge: made at 5 cm, dry-run screens 5 cm cubes, and a config that
 # asks for another edge is refused by name.
@@ -77,6 +78,12 @@ printf 'scene:\n  resolution_m: 0.02\n' > "$work/res2.yaml"
 expect_code 2 "dry-run with another voxel edge" -- "$whirl" dry-run --scene "$work/scene5.pcd" --config "$work/res2.yaml" --samples "$work/s16.jsonl" --out "$work/x.jsonl"
 expect_text "$work/err" "scene5.pcd was made with 0.050000 m voxels but" "resolution conflict named"
 
+# A start posture that fails the screen is refused once, saying so (without --start: lift 0,
+# where the wrist's pitch link meets the base).
+expect_code 2 "dry-run from a colliding start" -- "$whirl" dry-run --scene "$work/scene.pcd" --samples "$work/s16.jsonl" --out "$work/x.jsonl"
+expect_text "$work/err" "the start posture fails the screen: self_collision" "start posture named as the problem"
+expect_text "$work/err" "without --start" "the missing --start named"
+[ ! -f "$work/x.jsonl" ] || fail "a refused start posture wrote verdicts"
 printf '{"psi": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]}\n' > "$work/short.jsonl"
 expect_code 2 "12 numbers" -- "$whirl" dry-run --scene "$work/scene.pcd" --samples "$work/short.jsonl" --out "$work/x.jsonl"
 expect_text "$work/err" "short.jsonl:1: field 'psi': psi must have 13 numbers, got 12" "short psi named"

@@ -18,4 +18,19 @@ std::optional<ScreenedTrajectory> SafetyFilter::Check(Trajectory trajectory,
   return ScreenedTrajectory(std::move(trajectory), std::move(v));
 }
 
+Verdict SafetyFilter::CheckStart(const Eigen::VectorXd& q_start) const {
+  Trajectory still;
+  TrajectoryStep step;
+  step.q = q_start;
+  still.steps.push_back(step);
+  return screen_.Check(still);
+}
+
+std::string StartPostureMessage(const Verdict& v) {
+  std::string s = "the start posture fails the screen: " + v.reason;
+  if (!v.link.empty()) s += " at " + v.link;
+  if (!v.detail.empty()) s += " (" + v.detail + ")";
+  return s + "; every sample from it would be rejected at step 0: start from a posture the twin's screen passes";
+}
+
 }  // namespace whirl::twin

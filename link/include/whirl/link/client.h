@@ -124,11 +124,11 @@ class LinkRobot : public twin::Robot, public twin::SuccessJudge {
   /// The camera the robot's frames come from (its hello).
   const calibration::CameraModel& camera() const { return camera_; }
   /// The robot's joints now (the model's positions), from the state stream.
-  Eigen::VectorXd CurrentPositions();
+  std::optional<Eigen::VectorXd> ReportedPositions() override;
   LinkClient& client() { return client_; }
 
  private:
-  twin::RobotVideo Fetch(std::int64_t execute_seq);
+  bool Fetch(std::int64_t execute_seq, bool partial, twin::RobotVideo* video);
   const twin::RobotModel& model_;
   LinkClient client_;
   calibration::CameraModel camera_;

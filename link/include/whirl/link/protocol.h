@@ -145,7 +145,7 @@ std::optional<Refusal> ParseTrajectory(const nlohmann::json& j, const RobotDescr
                                        JointTrajectory* out);
 
 /// The state stream's message: {"type": "state", "t": s, "joints": {name: position}, "moving",
-/// "homed", "runstopped", "stop_reason": null or text, "last_seq": n, "episode_seq": n}.
+/// "homed", "runstopped", "stop_reason": null or text, "last_seq": n, "episode_seq": n, "frames": n}.
 struct RobotState {
   double t_s = 0;
   std::map<std::string, double> joints;
@@ -156,6 +156,8 @@ struct RobotState {
   std::int64_t last_seq = -1;
   /// The seq of the last execute the robot accepted (-1: none yet in this session).
   std::int64_t episode_seq = -1;
+  /// Frames the robot has recorded so far in that episode (the learner fetches them as they come).
+  int frames = 0;
 };
 nlohmann::json ToJson(const RobotState& state);
 /// Throws std::invalid_argument naming the field.

@@ -71,7 +71,8 @@ class RobotBackend {
   virtual bool Moving() = 0;
   /// Stops every joint where it is now; the episode ends stopped with `reason`.
   virtual void Halt(const std::string& reason) = 0;
-  /// The last finished episode (nullptr before the first).
+  /// The current episode with the frames recorded so far, or the last finished one (nullptr
+  /// before the first).
   virtual const EpisodeRecord* LastEpisode() = 0;
   virtual CaptureRecord Capture() = 0;
 };

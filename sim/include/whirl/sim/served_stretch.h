@@ -60,6 +60,7 @@ class ServedStretch : public link::RobotBackend {
 
  private:
   struct Simulated;  // an episode simulated by the worker
+  void Record(double played_s);
   void Finish(double played_s, const std::string* halt_reason);
   double Played(double now_s) const;
 

@@ -48,6 +48,8 @@ class SimulatedRobot : public twin::Robot, public twin::SuccessJudge {
   /// Execute's episode for a trajectory the robot side received (`whirl sim serve`,
   /// sim/served_stretch.h): a robot executes what it is sent; the screen is the learner's.
   twin::RobotVideo Play(const twin::Trajectory& trajectory, std::uint64_t episode_seed);
+  /// Where every episode starts: the task's start posture.
+  std::optional<Eigen::VectorXd> ReportedPositions() override { return start_; }
   std::optional<bool> LastSuccess() const override;
   /// Evaluation only: the object joint's position and the gripper's state at each frame of the
   /// last episode (a halted episode's success is judged at its last frame).
@@ -64,6 +66,7 @@ class SimulatedRobot : public twin::Robot, public twin::SuccessJudge {
   SimulatedRobotOptions options_;
   SimKitchenView view_;
   calibration::CameraModel camera_;
+  Eigen::VectorXd start_;
   bool has_outcome_ = false;
   EpisodeOutcome last_outcome_;
   std::vector<double> last_object_q_;

@@ -47,6 +47,10 @@ class SafetyFilter {
   /// trajectory is complete: no IK failure, at least one step).
   std::optional<ScreenedTrajectory> Check(twin::Trajectory trajectory,
                                           twin::Verdict* verdict = nullptr) const;
+  /// The screen's verdict on the start posture alone (joint limits, self- and scene collision at
+  /// `q_start`): a start that fails would reject every sample at step 0, so callers refuse it
+  /// once, saying the start posture is the problem (StartPostureMessage).
+  twin::Verdict CheckStart(const Eigen::VectorXd& q_start) const;
 
  private:
   const twin::Screen& screen_;
@@ -71,6 +75,16 @@ class RobotUnavailable : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The robot's start posture fails the screen: every sample would be rejected at step 0.
+class StartPostureRejected : public RobotUnavailable {
+ public:
+  using RobotUnavailable::RobotUnavailable;
+};
+
+/// "the start posture fails the screen: <reason> at <link> (<detail>)": what a person is told
+/// once, instead of every sample's rejection at step 0.
+std::string StartPostureMessage(const twin::Verdict& verdict);
+
 class Robot {
  public:
   virtual ~Robot() = default;
@@ -80,6 +94,10 @@ class Robot {
   /// resumed experiment repeats an episode exactly; a real robot ignores it. A robot that refuses
   /// the trajectory returns no frames, stopped, with its reason; throws RobotUnavailable.
   virtual RobotVideo Execute(const ScreenedTrajectory& trajectory, std::uint64_t episode_seed) = 0;
+  /// The robot's joints now, as it reports them (the model's positions): the start posture the
+  /// twin screens the next episode from. nullopt: the robot does not report, and the task's start
+  /// posture is used. May throw RobotUnavailable.
+  virtual std::optional<Eigen::VectorXd> ReportedPositions() { return std::nullopt; }
 };
 
 /// Evaluation only: whether the last episode met the task's success criterion, when the robot
