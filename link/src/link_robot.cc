@@ -39,8 +39,16 @@ LinkRobot::LinkRobot(const twin::RobotModel& model, const ClientOptions& options
 std::string LinkRobot::name() const { return "stretch:" + client_.robot().name; }
 
 std::optional<Eigen::VectorXd> LinkRobot::ReportedPositions() {
-  if (!client_.connected()) client_.Connect();
-  const auto s = client_.WaitForState([](const RobotState& state) { return !state.moving; }, 5.0);
+  const auto idle = [](const RobotState& state) { return !state.moving; };
+  std::optional<RobotState> s;
+  try {
+    if (!client_.connected()) client_.Connect();
+    s = client_.WaitForState(idle, 5.0);
+  } catch (const LinkLost&) {
+    // Between episodes nothing is lost yet: reach the robot again (for reconnect_s), or give up.
+    client_.Connect();
+    s = client_.WaitForState(idle, 5.0);
+  }
   if (!s) throw LinkLost("the robot at " + client_.options().connect + " is still moving after 5 s (another session?)");
   std::vector<double> reading;
   for (const JointLimits& j : client_.robot().joints) {
@@ -58,7 +66,13 @@ twin::RobotVideo LinkRobot::Execute(const twin::ScreenedTrajectory& screened, st
   Reply accepted;
   for (int attempt = 0;; ++attempt) {
     if (!client_.connected()) client_.Connect();
-    accepted = client_.Request(MessageType::kExecute, fields, -1, /*ttl=*/true);
+    try {
+      accepted = client_.Request(MessageType::kExecute, fields, -1, /*ttl=*/true);
+    } catch (const LinkLost&) {
+      if (attempt > 0) throw;
+      client_.Connect();  // the robot side went away before it accepted: reach it again, once
+      continue;
+    }
     const auto refusal = RefusalOf(accepted.header);
     if (!refusal) break;
     const std::string why = std::string(ToString(refusal->code)) + ": " + refusal->message;

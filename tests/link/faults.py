@@ -5,8 +5,10 @@
              heartbeats mid-trajectory: the robot has stopped within 0.6 s, measured on the state
              stream (from the kill, and from the last message the client sent).
   train      `whirl train` with robot: {kind: stretch} on `whirl sim serve`, the server killed
-             (SIGKILL) at random moments and started again, the run resumed with --resume until
-             it finishes: the record equals the in-process run's, with no sample lost or twice.
+             (SIGKILL) and started again on the same ports, alternately at a random moment of an
+             episode (the learner records the episode as not executed and stops; it is resumed
+             with --resume) and between episodes (the learner reconnects): when it finishes, the
+             record equals the in-process run's, with no sample lost or twice.
 
 Usage: faults.py watchdog [--repeat 20] [--json OUT] -- ROBOT_SIDE_COMMAND...
        faults.py train --whirl WHIRL --task TASK.yaml [--kills 20] [--json OUT]
@@ -152,40 +154,45 @@ def train(args):
     bind = ["--bind", "tcp://127.0.0.1:%d" % port, "--state-port", str(state_port)]
     kills = lost = 0
     out = os.path.join(work, "link")
-    command = ["--config", "exp_link.yaml", "--out", "link"]
+
+    def start_learner(command):
+        return subprocess.Popen([args.whirl, "train"] + command, cwd=work, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True)
+
+    robot = RobotSide(serve, bind, replace_bind=True)
+    learner = start_learner(["--config", "exp_link.yaml", "--out", "link"])
+    watch = StateWatch(robot.state_endpoint)
     while True:
-        robot = RobotSide(serve, bind, replace_bind=True)
-        learner = subprocess.Popen([args.whirl, "train"] + command, cwd=work, stdout=subprocess.PIPE,
-                                   stderr=subprocess.STDOUT, text=True)
-        command = ["--resume", "link"]
-        watch = StateWatch(robot.state_endpoint)
-        killed = False
-        while learner.poll() is None:
-            if kills < args.kills and watch.wait(lambda s: s["moving"], 0.2):
-                time.sleep(rng.uniform(0.0, 0.4))
-                robot.kill()
-                kills += 1
-                killed = True
-                break
-        watch.close()
-        if killed:
-            # The learner either loses the episode in flight (and stops) or reconnects to the next server.
-            try:
-                code = learner.wait(30)
-            except subprocess.TimeoutExpired:
-                robot = RobotSide(serve, bind, replace_bind=True)
-                code = learner.wait(600)
-                robot.stop()
+        code = learner.poll()
+        if code is not None:
             text = learner.stdout.read()
-            if code != 0:
-                assert "the robot is unavailable" in text and "--resume" in text, text
-                lost += 1
+            if code == 0:
+                break
+            # The episode in flight was lost: the learner said so and stopped; resume it.
+            assert "the robot is unavailable" in text and "--resume" in text, text
+            lost += 1
+            learner = start_learner(["--resume", "link"])
             continue
-        code = learner.wait()
-        text = learner.stdout.read()
-        robot.stop()
-        assert code == 0, text
-        break
+        if kills >= args.kills:
+            time.sleep(0.1)
+            continue
+        if kills % 2 == 0:
+            # At a random moment of an episode.
+            if not watch.wait(lambda s: s["moving"], 0.2):
+                continue
+            time.sleep(rng.uniform(0.0, 0.4))
+        else:
+            # Between episodes (the learner scoring one and drawing the next): it reconnects.
+            moving = watch.wait(lambda s: s["moving"], 0.2)
+            if not moving or not watch.wait(lambda s: not s["moving"], 10, after=moving[0]):
+                continue
+        robot.kill()
+        watch.close()
+        kills += 1
+        robot = RobotSide(serve, bind, replace_bind=True)  # back on the same ports
+        watch = StateWatch(robot.state_endpoint)
+    watch.close()
+    assert robot.stop() == 0, "the server did not exit 0 on SIGTERM"
     a = records(os.path.join(work, "ref", "experiment", "record.jsonl"))
     b_all = records(os.path.join(out, "experiment", "record.jsonl"))
     b = [r for r in b_all if "robot_error" not in r]
@@ -193,11 +200,13 @@ def train(args):
     keys = [(r["iteration"], r["task"], r["index"], r["attempt"]) for r in b]
     assert len(keys) == len(set(keys)), "a sample was recorded twice"
     assert a == b, "the record after %d kills differs from the in-process run's (%d vs %d samples)" % (kills, len(a), len(b))
-    print("train: %d server kills (%d lost an episode in flight, recorded as not executed: %d); the record of %d "
-          "samples equals the in-process run's, none lost or twice" % (kills, lost, interrupted, len(b)))
+    print("train: %d server kills: %d lost an episode in flight (recorded as not executed: %d lines) and were "
+          "resumed, %d reconnected; the record of %d samples equals the in-process run's, none lost or twice" %
+          (kills, lost, interrupted, kills - lost, len(b)))
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"kills": kills, "episodes_lost": lost, "robot_error_lines": interrupted, "samples": len(b)}, f)
+            json.dump({"kills": kills, "episodes_lost": lost, "reconnected": kills - lost,
+                       "robot_error_lines": interrupted, "samples": len(b)}, f)
     return 0
 
 
