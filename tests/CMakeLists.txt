@@ -53,15 +53,19 @@ add_test(NAME cli.calibrate
 set_tests_properties(cli.calibrate PROPERTIES TIMEOUT 600)
 
 add_executable(link_tests
+  link/keys_test.cc
   link/protocol_test.cc
+  link/twin_wire_test.cc
 )
-target_link_libraries(link_tests PRIVATE whirl::link GTest::gtest_main)
+target_link_libraries(link_tests PRIVATE whirl::link GTest::gtest_main opencv_core)
+target_compile_definitions(link_tests PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(link_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
 # The link against `whirl sim serve` in a child process on loopback (tests/link/*.py, pyzmq from
 # Debian's python3-zmq, hence Debian's interpreter): every refusal and the keys; the watchdog
 # after a killed or silent client, 20 times each; `whirl train` over the link equals the
-# in-process run, and still does after 20 server kills at random moments and --resume.
+# in-process run, and still does after 25 server kills (20 mid-episode, then --resume; 5 between
+# episodes, where the learner reconnects).
 find_program(WHIRL_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 set(serve_drawer $<TARGET_FILE:whirl> sim serve --task ${PROJECT_SOURCE_DIR}/assets/tasks/drawer_a.yaml)
 add_test(NAME link.conformance
@@ -73,7 +77,7 @@ add_test(NAME link.train_equals_in_process
          COMMAND ${WHIRL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/link/faults.py train --kills 0
                  --whirl $<TARGET_FILE:whirl> --task ${PROJECT_SOURCE_DIR}/assets/tasks/drawer_a.yaml)
 add_test(NAME link.faults.train
-         COMMAND ${WHIRL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/link/faults.py train --kills 20
+         COMMAND ${WHIRL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/link/faults.py train --kills 25 --samples 16
                  --whirl $<TARGET_FILE:whirl> --task ${PROJECT_SOURCE_DIR}/assets/tasks/drawer_a.yaml)
 set_tests_properties(link.conformance link.faults.watchdog link.train_equals_in_process PROPERTIES TIMEOUT 900)
 set_tests_properties(link.faults.train PROPERTIES TIMEOUT 1800)

@@ -5,9 +5,9 @@
              heartbeats mid-trajectory: the robot has stopped within 0.6 s, measured on the state
              stream (from the kill, and from the last message the client sent).
   train      `whirl train` with robot: {kind: stretch} on `whirl sim serve`, the server killed
-             (SIGKILL) and started again on the same ports, alternately at a random moment of an
-             episode (the learner records the episode as not executed and stops; it is resumed
-             with --resume) and between episodes (the learner reconnects): when it finishes, the
+             (SIGKILL) and started again on the same ports: four kills in five at a random moment
+             of an episode (the learner records the episode as not executed and stops; it is
+             resumed with --resume), the fifth between episodes (the learner reconnects): when it finishes, the
              record equals the in-process run's, with no sample lost or twice.
 
 Usage: faults.py watchdog [--repeat 20] [--json OUT] -- ROBOT_SIDE_COMMAND...
@@ -176,7 +176,7 @@ def train(args):
         if kills >= args.kills:
             time.sleep(0.1)
             continue
-        if kills % 2 == 0:
+        if kills % 5 != 4:
             # At a random moment of an episode.
             if not watch.wait(lambda s: s["moving"], 0.2):
                 continue
