@@ -85,10 +85,10 @@ done
 # Bad experiment files.
 printf 'robot: stretch\ntasks: [%s/drawer_a.yaml]\n' "$tasks" > "$work/real.yaml"
 expect_code 2 "train on a stretch without an endpoint" -- "$whirl" train --config "$work/real.yaml" --out "$work/r"
-expect_text "$work/err" "real.yaml: field 'robot.connect': kind stretch needs connect: tcp://HOST:PORT" "endpoint asked for"
+expect_text "$work/err" "real.yaml: field 'robot.connect' kind stretch needs connect: tcp://HOST:PORT" "endpoint asked for"
 printf 'robot: {kind: spot}\ntasks: [%s/drawer_a.yaml]\n' "$tasks" > "$work/spot.yaml"
 expect_code 2 "train on an unknown robot" -- "$whirl" train --config "$work/spot.yaml" --out "$work/r"
-expect_text "$work/err" "spot.yaml: field 'robot': kind 'spot' is not one of simulated, stretch" "kind refused"
+expect_text "$work/err" "spot.yaml: field 'robot' kind 'spot' is not one of simulated, stretch" "kind refused"
 # Nobody at the endpoint: after trying for 10 s, a clear error, no experiment record.
 printf 'robot: {kind: stretch, connect: "tcp://127.0.0.1:9"}\ntasks: [%s/drawer_a.yaml]\ncalibration_poses: 6\n' "$tasks" > "$work/gone.yaml"
 expect_code 2 "train on a robot nobody serves" -- "$whirl" train --config "$work/gone.yaml" --out "$work/g"
