@@ -154,7 +154,7 @@ std::optional<Refusal> ServerState::Execute(const Request& request) {
   const std::vector<double> q = backend.Joints();
   for (std::size_t k = 0; k < trajectory.joints.size(); ++k) {
     const std::string& name = trajectory.joints[k];
-    if (name.find("gripper") != std::string::npos) continue;
+    if (name == kGripperJoint) continue;
     std::size_t i = 0;
     while (i < description.joints.size() && description.joints[i].name != name) ++i;
     const double off = trajectory.points[0].q[k] - q.at(i);

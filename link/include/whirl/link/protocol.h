@@ -25,6 +25,11 @@ inline constexpr int kDefaultStatePort = 4711;
 inline constexpr std::size_t kMaxHeaderBytes = std::size_t{1} << 20;
 inline constexpr std::size_t kMaxFrameBytes = std::size_t{64} << 20;
 inline constexpr int kMaxFrames = 4096;
+/// The gripper's joint on the wire: 0 open, 1 closed (a command; closed when >= 0.5), at most
+/// kGripperMaxSpeed per s (it may change state in 0.1 s at the fastest). An execute's first
+/// point is not checked against its reading (bad_start).
+inline constexpr const char* kGripperJoint = "gripper";
+inline constexpr double kGripperMaxSpeed = 10.0;
 /// The robot stops every joint when its session has been silent this long while moving.
 inline constexpr double kWatchdogS = 0.5;
 /// The learner's heartbeat period (≥ 10 Hz) and the state stream's (≥ 20 Hz).

@@ -17,10 +17,6 @@
 
 namespace whirl::link {
 
-/// The gripper's joint on the wire: 0 open, 1 closed (a command; closed when >= 0.5).
-inline constexpr const char* kGripperJoint = "gripper";
-/// Its range and maximum speed (per s): it may change state in 0.1 s at the fastest.
-inline constexpr double kGripperMaxSpeed = 10.0;
 
 /// The robot's description from the model: each joint with positions (its URDF limits, null
 /// when unbounded, and its URDF maximum speed) and the gripper. Throws std::invalid_argument
