@@ -320,6 +320,14 @@ def curve_checks(argv, keygen):
         assert code == 0, "robot side exited %s on SIGTERM" % code
 
 
+def loopback_only_without_keys(argv):
+    """Without keys the robot side refuses to bind anywhere but loopback, and says why."""
+    p = subprocess.run(list(argv) + ["--bind", "tcp://0.0.0.0:0", "--state-port", "0"], stdin=subprocess.DEVNULL,
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
+    assert p.returncode != 0, "bound to 0.0.0.0 without keys:\n" + p.stdout
+    assert "loopback only" in p.stdout, p.stdout
+
+
 def run(name, fn, robot):
     started = time.monotonic()
     try:
@@ -349,6 +357,12 @@ def main():
         if code != 0:
             print("FAIL the robot side exited %s on SIGTERM (want 0)" % code)
             failures += 1
+    try:
+        loopback_only_without_keys(argv)
+        print("ok   loopback_only_without_keys")
+    except Exception as e:
+        print("FAIL loopback_only_without_keys: %s: %s" % (type(e).__name__, e))
+        failures += 1
     if a.keygen:
         try:
             curve_checks(argv, a.keygen)
