@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <stdexcept>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -48,21 +49,61 @@ Stats Summarise(std::vector<double> v) {
   return s;
 }
 
-}  // namespace
+// A 30-point trajectory the screen passes (an empty scene): the lift up 3 cm from the start.
+twin::Trajectory LiftTrajectory(const twin::RobotModel& robot, const Eigen::VectorXd& q0, int points, double motion_s) {
+  twin::Trajectory t;
+  const int lift = robot.joints()[robot.JointIndex("joint_lift")].q_index;
+  for (int i = 0; i < points; ++i) {
+    twin::TrajectoryStep s;
+    s.t_s = motion_s * i / (points - 1);
+    s.q = q0;
+    s.q[lift] += 0.03 * i / (points - 1);
+    t.steps.push_back(s);
+  }
+  return t;
+}
 
-int main(int argc, char** argv) {
-  CLI::App app{"The Stretch link's overhead and state stream on loopback"};
+// Each episode's wall time through LinkRobot minus the robot's motion time (ms).
+std::vector<double> EpisodeOverheads(link::LinkRobot& robot, const twin::ScreenedTrajectory& t, int episodes,
+                                     int frames, double motion_s) {
+  std::vector<double> overhead_ms;
+  for (int e = 0; e < episodes; ++e) {
+    const auto a = Clock::now();
+    const twin::RobotVideo v = robot.Execute(t, e);
+    const auto b = Clock::now();
+    if (static_cast<int>(v.colour.size()) != frames) {
+      throw std::runtime_error("episode " + std::to_string(e) + " gave " + std::to_string(v.colour.size()) + " frames");
+    }
+    overhead_ms.push_back(1e3 * (Seconds(a, b) - motion_s));
+  }
+  return overhead_ms;
+}
+
+// The intervals between state messages (ms) as a client sees them for `seconds`.
+std::vector<double> StateIntervals(const link::ClientOptions& options, double seconds) {
+  std::vector<double> gaps_ms;
+  link::LinkClient client(options);
+  client.Connect();
+  double last = -1;
+  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  client.WaitForState(
+      [&](const link::RobotState&) {
+        const double now = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+        if (last >= 0) gaps_ms.push_back(1e3 * (now - last));
+        last = now;
+        return Clock::now() > until;
+      },
+      seconds + 5);
+  return gaps_ms;
+}
+
+struct Options {
   int episodes = 20, frames = 40, points = 30;
   double motion_s = 2.0, state_s = 10.0;
   std::string json_out;
-  app.add_option("--episodes", episodes)->capture_default_str();
-  app.add_option("--frames", frames)->capture_default_str();
-  app.add_option("--points", points)->capture_default_str();
-  app.add_option("--motion-s", motion_s, "The robot's own motion time per episode")->capture_default_str();
-  app.add_option("--state-s", state_s, "How long to record the state stream")->capture_default_str();
-  app.add_option("--json", json_out);
-  CLI11_PARSE(app, argc, argv);
+};
 
+int Run(const Options& o) {
   const sim::Task task = sim::LoadTaskYaml(std::string(WHIRL_SOURCE_DIR) + "/assets/tasks/drawer_a.yaml");
   const twin::RobotModel robot = twin::RobotModel::LoadUrdf(task.robot_urdf);
   const Eigen::VectorXd q0 = sim::StartPositions(task, robot);
@@ -74,7 +115,7 @@ int main(int argc, char** argv) {
               colour.size() / 1000, depth.size() / 1000);
 
   bench::TimedBackend backend(link::DescribeModel(robot, link::CameraInfoJson(view.camera())),
-                       link::WirePositions(robot, q0, false), colour, depth, frames, motion_s);
+                              link::WirePositions(robot, q0, false), colour, depth, o.frames, o.motion_s);
   link::ServerOptions so;
   so.bind = "tcp://127.0.0.1:0";
   so.state_port = 0;
@@ -82,74 +123,51 @@ int main(int argc, char** argv) {
   std::atomic<bool> quit{false};
   std::thread serving([&] { server.Run(quit); });
 
-  // A 30-point trajectory the screen passes (an empty scene): the lift up 3 cm from the start.
   const twin::Scene scene = twin::Scene::FromPoints({}, twin::SceneOptions{});
   const twin::Screen screen(robot, scene);
-  const twin::SafetyFilter filter(screen);
-  twin::Trajectory t;
-  const int lift = robot.joints()[robot.JointIndex("joint_lift")].q_index;
-  for (int i = 0; i < points; ++i) {
-    twin::TrajectoryStep s;
-    s.t_s = motion_s * i / (points - 1);
-    s.q = q0;
-    s.q[lift] += 0.03 * i / (points - 1);
-    t.steps.push_back(s);
-  }
   twin::Verdict verdict;
-  const auto screened = filter.Check(t, &verdict);
-  if (!screened) {
-    std::fprintf(stderr, "bench_link: the benchmark's trajectory fails the screen: %s\n", verdict.detail.c_str());
-    return 1;
-  }
+  const auto screened = twin::SafetyFilter(screen).Check(LiftTrajectory(robot, q0, o.points, o.motion_s), &verdict);
+  if (!screened) throw std::runtime_error("the benchmark's trajectory fails the screen: " + verdict.detail);
   link::ClientOptions co;
   co.connect = server.command_endpoint();
   link::LinkRobot link_robot(robot, co);
-
-  std::vector<double> overhead_ms;
-  for (int e = 0; e < episodes; ++e) {
-    const auto a = Clock::now();
-    const twin::RobotVideo v = link_robot.Execute(*screened, e);
-    const auto b = Clock::now();
-    if (static_cast<int>(v.colour.size()) != frames) {
-      std::fprintf(stderr, "bench_link: episode %d gave %zu frames\n", e, v.colour.size());
-      return 1;
-    }
-    overhead_ms.push_back(1e3 * (Seconds(a, b) - motion_s));
-  }
-  const Stats o = Summarise(overhead_ms);
+  const Stats e = Summarise(EpisodeOverheads(link_robot, *screened, o.episodes, o.frames, o.motion_s));
   std::printf("episode overhead beyond %.1f s of motion (%d points, %d frames): median %.1f ms, p95 %.1f, max %.1f (%d episodes)\n",
-              motion_s, points, frames, o.median, o.p95, o.max, episodes);
-
-  // The state stream, idle, as a client sees it.
-  std::vector<double> gaps_ms;
-  {
-    link::ClientOptions watch = co;
-    link::LinkClient client(watch);
-    client.Connect();
-    double last = -1;
-    const auto until = Clock::now() + std::chrono::duration<double>(state_s);
-    client.WaitForState(
-        [&](const link::RobotState&) {
-          const double now = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
-          if (last >= 0) gaps_ms.push_back(1e3 * (now - last));
-          last = now;
-          return Clock::now() > until;
-        },
-        state_s + 5);
-  }
-  const Stats g = Summarise(gaps_ms);
+              o.motion_s, o.points, o.frames, e.median, e.p95, e.max, o.episodes);
+  const std::vector<double> gaps = StateIntervals(co, o.state_s);
+  const Stats g = Summarise(gaps);
   std::printf("state stream: %.1f Hz; interval mean %.2f ms, stddev %.2f, p95 %.2f, max %.2f (%zu intervals)\n",
-              1e3 / g.mean, g.mean, g.stddev, g.p95, g.max, gaps_ms.size());
-
+              1e3 / g.mean, g.mean, g.stddev, g.p95, g.max, gaps.size());
   quit = true;
   serving.join();
-  if (!json_out.empty()) {
-    nlohmann::json j = {{"command", "bench/bench_link --episodes " + std::to_string(episodes)},
-                        {"colour_png_bytes", colour.size()},
-                        {"depth_png_bytes", depth.size()},
-                        {"overhead_ms", {{"median", o.median}, {"p95", o.p95}, {"max", o.max}}},
-                        {"state", {{"hz", 1e3 / g.mean}, {"mean_ms", g.mean}, {"stddev_ms", g.stddev}, {"p95_ms", g.p95}, {"max_ms", g.max}}}};
-    std::ofstream(json_out) << j.dump(2) << "\n";
+  if (!o.json_out.empty()) {
+    const nlohmann::json j = {
+        {"command", "bench/bench_link --episodes " + std::to_string(o.episodes)},
+        {"colour_png_bytes", colour.size()},
+        {"depth_png_bytes", depth.size()},
+        {"overhead_ms", {{"median", e.median}, {"p95", e.p95}, {"max", e.max}}},
+        {"state", {{"hz", 1e3 / g.mean}, {"mean_ms", g.mean}, {"stddev_ms", g.stddev}, {"p95_ms", g.p95}, {"max_ms", g.max}}}};
+    std::ofstream(o.json_out) << j.dump(2) << "\n";
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"The Stretch link's overhead and state stream on loopback"};
+  Options o;
+  app.add_option("--episodes", o.episodes)->capture_default_str();
+  app.add_option("--frames", o.frames)->capture_default_str();
+  app.add_option("--points", o.points)->capture_default_str();
+  app.add_option("--motion-s", o.motion_s, "The robot's own motion time per episode")->capture_default_str();
+  app.add_option("--state-s", o.state_s, "How long to record the state stream")->capture_default_str();
+  app.add_option("--json", o.json_out);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return Run(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_link: %s\n", e.what());
+    return 1;
+  }
 }

@@ -191,6 +191,68 @@ class Mutator {
   std::mt19937_64 rng_;
 };
 
+struct Tally {
+  long sent = 0, replies = 0, refused = 0, hangs = 0;
+  long rss_start_kb = 0, rss_max_kb = 0;
+  double seconds = 0;
+};
+
+// Mutated messages (and one in eight of the session's own) at the robot side for `seconds`,
+// each reply awaited; stops at the first hang.
+Tally Fuzz(const std::string& endpoint, double seconds, std::uint64_t seed) {
+  zmq::context_t context(1);
+  zmq::socket_t dealer(context, zmq::socket_type::dealer);
+  dealer.set(zmq::sockopt::linger, 0);
+  dealer.connect(endpoint);
+  const std::string session = "fuzz";
+  const std::vector<Message> corpus = Corpus(session);
+  Mutator mutator(seed);
+  std::int64_t seq = 1000;
+  Tally t;
+  t.rss_start_kb = ResidentKb();
+  t.rss_max_kb = t.rss_start_kb;
+  const auto start = Clock::now();
+  const auto until = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  auto next_report = start + std::chrono::seconds(60);
+  while (Clock::now() < until) {
+    Message m;
+    if (t.sent % 8 == 0) {  // the session's own valid traffic
+      m = {link::MakeHeader(session, ++seq, t.sent % 64 == 0 ? link::MessageType::kHello : link::MessageType::kHeartbeat).dump()};
+    } else {
+      m = mutator.Mutate(corpus);
+    }
+    std::vector<zmq::const_buffer> parts;
+    for (const std::string& p : m) parts.emplace_back(zmq::buffer(p));
+    zmq::send_multipart(dealer, parts);
+    ++t.sent;
+    zmq::pollitem_t item{dealer.handle(), 0, ZMQ_POLLIN, 0};
+    zmq::poll(&item, 1, std::chrono::milliseconds(1000));
+    if (!(item.revents & ZMQ_POLLIN)) {
+      ++t.hangs;
+      std::fprintf(stderr, "fuzz_link: no reply in 1 s to message %ld: %.200s\n", t.sent, m[0].c_str());
+      break;
+    }
+    std::vector<zmq::message_t> reply;
+    (void)zmq::recv_multipart(dealer, std::back_inserter(reply));
+    ++t.replies;
+    const json r = json::parse(reply[0].to_string_view(), nullptr, false);
+    if (r.is_discarded() || !r.contains("ok")) {
+      std::fprintf(stderr, "fuzz_link: a malformed reply to message %ld\n", t.sent);
+      ++t.hangs;
+      break;
+    }
+    t.refused += !r["ok"].get<bool>();
+    if (t.sent % 1000 == 0) t.rss_max_kb = std::max(t.rss_max_kb, ResidentKb());
+    if (Clock::now() > next_report) {
+      std::printf("fuzz_link: %ld messages, %ld refused, RSS %ld MB\n", t.sent, t.refused, ResidentKb() / 1024);
+      std::fflush(stdout);
+      next_report += std::chrono::seconds(60);
+    }
+  }
+  t.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return t;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -210,72 +272,22 @@ int main(int argc, char** argv) {
   link::RobotServer server(backend, so);
   std::atomic<bool> quit{false};
   std::thread serving([&] { server.Run(quit); });
-
-  zmq::context_t context(1);
-  zmq::socket_t dealer(context, zmq::socket_type::dealer);
-  dealer.set(zmq::sockopt::linger, 0);
-  dealer.connect(server.command_endpoint());
-  const std::string session = "fuzz";
-  const std::vector<Message> corpus = Corpus(session);
-  Mutator mutator(seed);
-  std::int64_t seq = 1000;
-  long sent = 0, replies = 0, refused = 0, hangs = 0;
-  const long rss_start = ResidentKb();
-  long rss_max = rss_start;
-  const auto start = Clock::now();
-  const auto until = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
-  auto next_report = start + std::chrono::seconds(60);
-  while (Clock::now() < until) {
-    Message m;
-    if (sent % 8 == 0) {  // the session's own valid traffic
-      m = {link::MakeHeader(session, ++seq, sent % 64 == 0 ? link::MessageType::kHello : link::MessageType::kHeartbeat).dump()};
-    } else {
-      m = mutator.Mutate(corpus);
-    }
-    std::vector<zmq::const_buffer> parts;
-    for (const std::string& p : m) parts.emplace_back(zmq::buffer(p));
-    zmq::send_multipart(dealer, parts);
-    ++sent;
-    zmq::pollitem_t item{dealer.handle(), 0, ZMQ_POLLIN, 0};
-    zmq::poll(&item, 1, std::chrono::milliseconds(1000));
-    if (!(item.revents & ZMQ_POLLIN)) {
-      ++hangs;
-      std::fprintf(stderr, "fuzz_link: no reply in 1 s to message %ld: %.200s\n", sent, m[0].c_str());
-      break;
-    }
-    std::vector<zmq::message_t> reply;
-    (void)zmq::recv_multipart(dealer, std::back_inserter(reply));
-    ++replies;
-    const json r = json::parse(reply[0].to_string_view(), nullptr, false);
-    if (r.is_discarded() || !r.contains("ok")) {
-      std::fprintf(stderr, "fuzz_link: a malformed reply to message %ld\n", sent);
-      ++hangs;
-      break;
-    }
-    refused += !r["ok"].get<bool>();
-    if (sent % 1000 == 0) rss_max = std::max(rss_max, ResidentKb());
-    if (Clock::now() > next_report) {
-      std::printf("fuzz_link: %ld messages, %ld refused, RSS %ld MB\n", sent, refused, ResidentKb() / 1024);
-      std::fflush(stdout);
-      next_report += std::chrono::seconds(60);
-    }
-  }
-  const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  const Tally t = Fuzz(server.command_endpoint(), seconds, seed);
   quit = true;
   serving.join();
-  const long growth_kb = rss_max - rss_start;
+  const long growth_kb = t.rss_max_kb - t.rss_start_kb;
   std::printf("fuzz_link: %.0f s, %ld messages (%.0f/s), %ld replies, %ld refused, %ld hangs; RSS %ld MB at the start, "
               "at most %ld MB (+%ld MB)\n",
-              elapsed, sent, sent / elapsed, replies, refused, hangs, rss_start / 1024, rss_max / 1024, growth_kb / 1024);
+              t.seconds, t.sent, t.sent / t.seconds, t.replies, t.refused, t.hangs, t.rss_start_kb / 1024,
+              t.rss_max_kb / 1024, growth_kb / 1024);
   if (!json_out.empty()) {
     std::ofstream(json_out) << json{{"command", "bench/fuzz_link --seconds " + std::to_string(seconds)},
-                                    {"seconds", elapsed}, {"messages", sent}, {"replies", replies},
-                                    {"refused", refused}, {"hangs", hangs}, {"rss_start_kb", rss_start},
-                                    {"rss_max_kb", rss_max}}
+                                    {"seconds", t.seconds}, {"messages", t.sent}, {"replies", t.replies},
+                                    {"refused", t.refused}, {"hangs", t.hangs}, {"rss_start_kb", t.rss_start_kb},
+                                    {"rss_max_kb", t.rss_max_kb}}
                                    .dump(2)
                             << "\n";
   }
   // Bounded memory: the corpus' largest mutations are a few MB; growth beyond 256 MB is a leak.
-  const bool ok = hangs == 0 && replies == sent && growth_kb < 256 * 1024;
-  return ok ? 0 : 1;
+  return t.hangs == 0 && t.replies == t.sent && growth_kb < 256 * 1024 ? 0 : 1;
 }
