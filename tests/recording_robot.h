@@ -2,6 +2,7 @@
 // A Robot for tests of the loop: it records every trajectory it is given and films nothing real.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -29,7 +30,10 @@ class RecordingRobot : public twin::Robot {
     }
     return video;
   }
+  /// Where the robot says it is before each episode (nullopt: it does not say).
+  std::optional<Eigen::VectorXd> ReportedPositions() override { return reported; }
   const std::vector<twin::Trajectory>& received() const { return received_; }
+  std::optional<Eigen::VectorXd> reported;
 
  private:
   cv::Size size_;

@@ -137,6 +137,72 @@ TEST(WhirlSafety, NoSampleThatFailsTheScreenReachesTheRobot) {
   fs::remove_all(dir);
 }
 
+// The start posture is where the robot says it is, not the task's (issue 18).
+TEST(WhirlStart, TrajectoriesStartWhereTheRobotSaysItIs) {
+  Bench drawer("drawer_a", /*kitchen_scene=*/false);
+  Eigen::VectorXd reported = sim::StartPositions(drawer.task, drawer.robot);
+  reported[drawer.robot.joints()[drawer.robot.JointIndex("joint_lift")].q_index] += 0.02;
+  drawer.recorder.reported = reported;
+  const std::unique_ptr<VideoEncoder> encoder = MakeBuiltinEncoder();
+  const fs::path dir = whirl::testing::UniqueTempPath("whirl_start");
+  fs::remove_all(dir);
+  ExperimentStore store = ExperimentStore::Create(dir);
+  WhirlConfig config = Quick();
+  config.iterations = 1;
+  config.samples = 4;
+  config.elites = 2;
+  Whirl(config, *encoder, store).Train({drawer.Task(GreyVideo(100))});
+  ASSERT_FALSE(drawer.recorder.received().empty());
+  for (const twin::Trajectory& t : drawer.recorder.received()) EXPECT_TRUE(t.steps.front().q == reported);
+  fs::remove_all(dir);
+}
+
+// A start posture that fails the screen stops the run at once, saying so, with the sample recorded
+// as not executed (robot_error); resumed from a good start, the record without that line is an
+// uninterrupted run's.
+TEST(WhirlStart, AStartThatFailsTheScreenStopsTheRunOnceSayingSo) {
+  Bench drawer("drawer_a", /*kitchen_scene=*/false);
+  const std::unique_ptr<VideoEncoder> encoder = MakeBuiltinEncoder();
+  WhirlConfig config = Quick();
+  config.iterations = 2;
+  config.samples = 4;
+  config.elites = 2;
+  const fs::path a = whirl::testing::UniqueTempPath("whirl_start_ok"), b = whirl::testing::UniqueTempPath("whirl_start_bad");
+  fs::remove_all(a);
+  fs::remove_all(b);
+  {
+    ExperimentStore store = ExperimentStore::Create(a);
+    Whirl(config, *encoder, store).Train({drawer.Task(GreyVideo(100))});
+  }
+  // The arm all the way down: the wrist's pitch link in the base (self_collision).
+  drawer.recorder.reported = drawer.robot.ZeroPositions();
+  const std::size_t received = drawer.recorder.received().size();
+  {
+    ExperimentStore store = ExperimentStore::Create(b);
+    try {
+      Whirl(config, *encoder, store).Train({drawer.Task(GreyVideo(100))});
+      FAIL() << "a colliding start posture was not refused";
+    } catch (const twin::StartPostureRejected& e) {
+      EXPECT_NE(std::string(e.what()).find("the start posture fails the screen: self_collision"), std::string::npos)
+          << e.what();
+    }
+    ASSERT_EQ(store.records().size(), 1u);
+    EXPECT_FALSE(store.records()[0].executed);
+    EXPECT_NE(store.records()[0].robot_error.find("start posture"), std::string::npos);
+    EXPECT_EQ(drawer.recorder.received().size(), received) << "the robot was sent a sample from a refused start";
+  }
+  drawer.recorder.reported.reset();
+  {
+    ExperimentStore store = ExperimentStore::Resume(b);
+    Whirl(config, *encoder, store).Train({drawer.Task(GreyVideo(100))});
+  }
+  const std::string full = WholeFile(b / "record.jsonl");
+  const std::string without_first = full.substr(full.find('\n') + 1);
+  EXPECT_EQ(without_first, WholeFile(a / "record.jsonl"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
 // Test instances (evaluate_only) are sampled and executed every iteration, from π only (never
 // π_exp: here every training sample of iteration >= 1 explores), and never fitted to: the
 // training task's record and the fitted policies are those of a run without the test task.
