@@ -81,6 +81,9 @@ add_test(NAME link.faults.train
                  --whirl $<TARGET_FILE:whirl> --task ${PROJECT_SOURCE_DIR}/assets/tasks/drawer_a.yaml)
 set_tests_properties(link.conformance link.faults.watchdog link.train_equals_in_process PROPERTIES TIMEOUT 900)
 set_tests_properties(link.faults.train PROPERTIES TIMEOUT 1800)
+add_test(NAME cli.link
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/link_cli_test.sh $<TARGET_FILE:whirl>)
+set_tests_properties(cli.link PROPERTIES TIMEOUT 300)
 
 add_executable(twin_tests
   twin/collision_geometry_test.cc
