@@ -116,12 +116,7 @@ int Run(const Options& o) {
 
   bench::TimedBackend backend(link::DescribeModel(robot, link::CameraInfoJson(view.camera())),
                               link::WirePositions(robot, q0, false), colour, depth, o.frames, o.motion_s);
-  link::ServerOptions so;
-  so.bind = "tcp://127.0.0.1:0";
-  so.state_port = 0;
-  link::RobotServer server(backend, so);
-  std::atomic<bool> quit{false};
-  std::thread serving([&] { server.Run(quit); });
+  const bench::ServerThread server(backend);
 
   const twin::Scene scene = twin::Scene::FromPoints({}, twin::SceneOptions{});
   const twin::Screen screen(robot, scene);
@@ -129,7 +124,7 @@ int Run(const Options& o) {
   const auto screened = twin::SafetyFilter(screen).Check(LiftTrajectory(robot, q0, o.points, o.motion_s), &verdict);
   if (!screened) throw std::runtime_error("the benchmark's trajectory fails the screen: " + verdict.detail);
   link::ClientOptions co;
-  co.connect = server.command_endpoint();
+  co.connect = server.endpoint();
   link::LinkRobot link_robot(robot, co);
   const Stats e = Summarise(EpisodeOverheads(link_robot, *screened, o.episodes, o.frames, o.motion_s));
   std::printf("episode overhead beyond %.1f s of motion (%d points, %d frames): median %.1f ms, p95 %.1f, max %.1f (%d episodes)\n",
@@ -138,8 +133,6 @@ int Run(const Options& o) {
   const Stats g = Summarise(gaps);
   std::printf("state stream: %.1f Hz; interval mean %.2f ms, stddev %.2f, p95 %.2f, max %.2f (%zu intervals)\n",
               1e3 / g.mean, g.mean, g.stddev, g.p95, g.max, gaps.size());
-  quit = true;
-  serving.join();
   if (!o.json_out.empty()) {
     const nlohmann::json j = {
         {"command", "bench/bench_link --episodes " + std::to_string(o.episodes)},

@@ -266,15 +266,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   bench::TimedBackend backend(FuzzRobot(), {0.0, 0.0, 0.0, 0.0}, std::string("\x89PNG", 4), "", 3, 0.02);
-  link::ServerOptions so;
-  so.bind = "tcp://127.0.0.1:0";
-  so.state_port = 0;
-  link::RobotServer server(backend, so);
-  std::atomic<bool> quit{false};
-  std::thread serving([&] { server.Run(quit); });
-  const Tally t = Fuzz(server.command_endpoint(), seconds, seed);
-  quit = true;
-  serving.join();
+  const Tally t = [&] {
+    const bench::ServerThread server(backend);
+    return Fuzz(server.endpoint(), seconds, seed);
+  }();
   const long growth_kb = t.rss_max_kb - t.rss_start_kb;
   std::printf("fuzz_link: %.0f s, %ld messages (%.0f/s), %ld replies, %ld refused, %ld hangs; RSS %ld MB at the start, "
               "at most %ld MB (+%ld MB)\n",

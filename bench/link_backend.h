@@ -1,9 +1,12 @@
 #pragma once
 // The robot side the link benchmarks talk to: a link::RobotBackend whose episode takes a set wall
-// time and returns the same encoded frames `frames` times (bench_link, fuzz_link).
+// time and returns the same encoded frames `frames` times, and a server over it in a thread
+// (bench_link, fuzz_link).
 
 #include <algorithm>
+#include <atomic>
 #include <optional>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -65,6 +68,28 @@ class TimedBackend : public link::RobotBackend {
   bool moving_ = false;
   double begin_s_ = -1;
   link::EpisodeRecord episode_;
+};
+
+/// A RobotServer over `backend` on free loopback ports, serving from its own thread until destroyed.
+class ServerThread {
+ public:
+  explicit ServerThread(link::RobotBackend& backend) : server_(backend, LoopbackOptions()), thread_([this] { server_.Run(quit_); }) {}
+  ~ServerThread() {
+    quit_ = true;
+    thread_.join();
+  }
+  const std::string& endpoint() const { return server_.command_endpoint(); }
+
+ private:
+  static link::ServerOptions LoopbackOptions() {
+    link::ServerOptions o;
+    o.bind = "tcp://127.0.0.1:0";
+    o.state_port = 0;
+    return o;
+  }
+  std::atomic<bool> quit_{false};
+  link::RobotServer server_;
+  std::thread thread_;
 };
 
 }  // namespace whirl::bench

@@ -232,19 +232,26 @@ twin::RobotVideo CutVideo(const twin::RobotVideo& video, int n) {
 void Whirl::ScreenAndExecute(const WhirlTask& task, const std::vector<cv::Mat>& human,
                              std::uint64_t augment_seed, std::uint64_t seed,
                              SampleRecord& r) const {
-  twin::Trajectory trajectory;
   try {
-    // The start is where the robot says it is (a robot that does not report: the task's).
-    const Eigen::VectorXd q_start = task.robot_io->ReportedPositions().value_or(task.q_start);
-    if (const twin::Verdict start = task.filter->CheckStart(q_start); !start.ok) {
-      throw twin::StartPostureRejected("task '" + task.name + "': " + twin::StartPostureMessage(start));
-    }
-    trajectory = twin::MakeTrajectory(*task.robot, *task.ik, q_start, r.psi, task.trajectory);
+    ScreenAndExecuteOn(task, human, augment_seed, seed, r);
   } catch (const twin::RobotUnavailable& e) {
+    // Recorded as not executed before the run stops; a resumed run executes it again.
+    r.executed = false;
     r.robot_error = e.what();
     store_.Append(r);
     throw;
   }
+}
+
+void Whirl::ScreenAndExecuteOn(const WhirlTask& task, const std::vector<cv::Mat>& human,
+                               std::uint64_t augment_seed, std::uint64_t seed,
+                               SampleRecord& r) const {
+  // The start is where the robot says it is (a robot that does not report: the task's).
+  const Eigen::VectorXd q_start = task.robot_io->ReportedPositions().value_or(task.q_start);
+  if (const twin::Verdict start = task.filter->CheckStart(q_start); !start.ok) {
+    throw twin::StartPostureRejected("task '" + task.name + "': " + twin::StartPostureMessage(start));
+  }
+  const twin::Trajectory trajectory = twin::MakeTrajectory(*task.robot, *task.ik, q_start, r.psi, task.trajectory);
   twin::Verdict verdict;
   const std::optional<twin::ScreenedTrajectory> screened = task.filter->Check(trajectory, &verdict);
   r.verdict = verdict.ok ? "ok" : verdict.reason;
@@ -254,15 +261,7 @@ void Whirl::ScreenAndExecute(const WhirlTask& task, const std::vector<cv::Mat>& 
   r.cost = kNaN;
   r.change = kNaN;
   if (!screened) return;
-  twin::RobotVideo executed;
-  try {
-    executed = task.robot_io->Execute(*screened, DeriveSeed(seed, {2}));
-  } catch (const twin::RobotUnavailable& e) {
-    // Recorded as not executed before the run stops; a resumed run executes it again.
-    r.robot_error = e.what();
-    store_.Append(r);
-    throw;
-  }
+  const twin::RobotVideo executed = task.robot_io->Execute(*screened, DeriveSeed(seed, {2}));
   if (executed.colour.empty()) {  // the robot refused the trajectory: a failed episode, its reason kept
     r.stopped = true;
     r.stop_reason = executed.stop_reason;

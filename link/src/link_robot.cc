@@ -50,12 +50,13 @@ std::optional<Eigen::VectorXd> LinkRobot::ReportedPositions() {
     s = client_.WaitForState(idle, 5.0);
   }
   if (!s) throw LinkLost("the robot at " + client_.options().connect + " is still moving after 5 s (another session?)");
+  std::vector<std::string> names;
   std::vector<double> reading;
-  for (const JointLimits& j : client_.robot().joints) {
-    const auto it = s->joints.find(j.name);
-    reading.push_back(it == s->joints.end() ? 0.0 : it->second);
+  for (const auto& [name, q] : s->joints) {
+    names.push_back(name);
+    reading.push_back(q);
   }
-  return ModelPositions(model_, client_.robot(), reading);
+  return ModelPositions(model_, names, reading);
 }
 
 twin::RobotVideo LinkRobot::Execute(const twin::ScreenedTrajectory& screened, std::uint64_t episode_seed) {
@@ -135,12 +136,10 @@ bool LinkRobot::Fetch(std::int64_t execute_seq, bool partial, twin::RobotVideo* 
   }
   std::vector<std::string> joints;
   if (h.contains("joints")) joints = h["joints"].get<std::vector<std::string>>();
-  RobotDescription order;
-  for (const std::string& name : joints) order.joints.push_back({name, 0, 0, 1});
   for (std::size_t i = 0; i < h["t"].size(); ++i) {
     const std::string frame = where + ", frame " + std::to_string(from + i);
     video->t_s.push_back(h["t"][i].get<double>());
-    video->q_robot.push_back(ModelPositions(model_, order, h["q"][i].get<std::vector<double>>()));
+    video->q_robot.push_back(ModelPositions(model_, joints, h["q"][i].get<std::vector<double>>()));
     // Colour and depth decoded side by side (the last frame's decoding is what the learner waits for).
     auto colour = std::async(std::launch::async, [&] { return DecodePng(r.frames[2 * i], CV_8UC3, frame + " colour"); });
     video->depth.push_back(DecodePng(r.frames[2 * i + 1], CV_16UC1, frame + " depth"));

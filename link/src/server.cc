@@ -149,7 +149,6 @@ void ServerState::Tick() {
 
 void ServerState::Halt(const std::string& reason) {
   backend.Halt(reason);
-  stop_reason = reason;
   Log("stopped: " + reason);
 }
 

@@ -33,7 +33,6 @@ struct ServerState {
   double next_state_s = 0;
   std::int64_t episode_seq = -1;
   bool was_moving = false;
-  std::string stop_reason;
 
   double Now() const;
   void Log(const std::string& line) const;

@@ -130,12 +130,12 @@ twin::Trajectory FromWire(const twin::RobotModel& model, const JointTrajectory& 
   return t;
 }
 
-Eigen::VectorXd ModelPositions(const twin::RobotModel& model, const RobotDescription& robot,
+Eigen::VectorXd ModelPositions(const twin::RobotModel& model, const std::vector<std::string>& names,
                                const std::vector<double>& reading) {
   Eigen::VectorXd q = model.ZeroPositions();
-  for (std::size_t i = 0; i < robot.joints.size() && i < reading.size(); ++i) {
-    if (robot.joints[i].name == kGripperJoint || !model.HasJoint(robot.joints[i].name)) continue;
-    q[model.joints()[model.JointIndex(robot.joints[i].name)].q_index] = reading[i];
+  for (std::size_t i = 0; i < names.size() && i < reading.size(); ++i) {
+    if (names[i] == kGripperJoint || !model.HasJoint(names[i])) continue;
+    q[model.joints()[model.JointIndex(names[i])].q_index] = reading[i];
   }
   return q;
 }

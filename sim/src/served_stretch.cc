@@ -87,12 +87,10 @@ std::optional<link::Refusal> ServedStretch::Accept(const link::JointTrajectory& 
 void ServedStretch::Begin(const link::JointTrajectory&, const json&, std::int64_t execute_seq) {
   if (worker_.joinable()) worker_.join();  // a halted episode's simulation still running
   simulated_ = std::move(accepted_);
-  execute_seq_ = execute_seq;
   moving_ = true;
   ready_s_ = -1;
   episode_ = link::EpisodeRecord{};
   episode_.execute_seq = execute_seq;
-  has_episode_ = true;
   std::shared_ptr<Simulated> s = simulated_;
   worker_ = std::thread([this, s] {
     try {

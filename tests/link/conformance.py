@@ -167,32 +167,29 @@ def frame_over_the_limit(robot):
     c.close()
 
 
-@check
-def out_of_range_point(robot):
+def lift_refused(robot, code, lift_off_m=0.0, **lift):
+    """An execute of the lift's trajectory (from `lift_off_m` beside where the robot is) is refused with `code`."""
     c = session(robot)
     hello = c.hello()
-    t = lift_trajectory(hello, current_state(robot), rise_m=2.0, duration_s=30.0)
-    refused(c.request("execute", trajectory=t), "out_of_range", "joint_lift")
+    state = current_state(robot)
+    state["joints"]["joint_lift"] += lift_off_m
+    refused(c.request("execute", trajectory=lift_trajectory(hello, state, **lift)), code, "joint_lift")
     c.close()
+
+
+@check
+def out_of_range_point(robot):
+    lift_refused(robot, "out_of_range", rise_m=2.0, duration_s=30.0)
 
 
 @check
 def too_fast_segment(robot):
-    c = session(robot)
-    hello = c.hello()
-    t = lift_trajectory(hello, current_state(robot), rise_m=0.1, duration_s=0.1)
-    refused(c.request("execute", trajectory=t), "too_fast", "joint_lift")
-    c.close()
+    lift_refused(robot, "too_fast", rise_m=0.1, duration_s=0.1)
 
 
 @check
 def bad_start(robot):
-    c = session(robot)
-    hello = c.hello()
-    state = current_state(robot)
-    state["joints"]["joint_lift"] -= 0.1
-    refused(c.request("execute", trajectory=lift_trajectory(hello, state)), "bad_start", "joint_lift")
-    c.close()
+    lift_refused(robot, "bad_start", lift_off_m=-0.1)
 
 
 def start_episode(robot, c, duration_s=6.0):

@@ -89,16 +89,20 @@ class RobotSide:
             self.proc.wait()
 
 
+def curve_socket(context, kind, keys):
+    """A socket that closes at once; with keys = (public, secret, server public), a CURVE client."""
+    sock = (context or zmq.Context.instance()).socket(kind)
+    sock.linger = 0
+    if keys is not None:
+        sock.curve_publickey, sock.curve_secretkey, sock.curve_serverkey = keys
+    return sock
+
+
 class Client:
     """A protocol client with a DEALER socket; no heartbeat unless asked."""
 
     def __init__(self, endpoint, session=None, keys=None, context=None):
-        self.ctx = context or zmq.Context.instance()
-        self.sock = self.ctx.socket(zmq.DEALER)
-        self.sock.linger = 0
-        if keys is not None:
-            public, secret, server = keys
-            self.sock.curve_publickey, self.sock.curve_secretkey, self.sock.curve_serverkey = public, secret, server
+        self.sock = curve_socket(context, zmq.DEALER, keys)
         self.sock.connect(endpoint)
         self.session = session or "conformance-%d-%d" % (os.getpid(), int(time.monotonic() * 1e6) % 10**9)
         self.seq = 0
@@ -147,12 +151,7 @@ class StateWatch:
     """The state stream, recorded with our clock in a thread."""
 
     def __init__(self, endpoint, keys=None, context=None):
-        self.ctx = context or zmq.Context.instance()
-        self.sock = self.ctx.socket(zmq.SUB)
-        self.sock.linger = 0
-        if keys is not None:
-            public, secret, server = keys
-            self.sock.curve_publickey, self.sock.curve_secretkey, self.sock.curve_serverkey = public, secret, server
+        self.sock = curve_socket(context, zmq.SUB, keys)
         self.sock.setsockopt(zmq.SUBSCRIBE, b"")
         self.sock.connect(endpoint)
         self.states = []  # (monotonic, state)

@@ -161,6 +161,9 @@ class Whirl {
   // video: fills r's verdict, cost, change and outcome.
   void ScreenAndExecute(const WhirlTask& task, const std::vector<cv::Mat>& human,
                         std::uint64_t augment_seed, std::uint64_t seed, SampleRecord& r) const;
+  // ScreenAndExecute's work; a twin::RobotUnavailable from it is recorded by ScreenAndExecute.
+  void ScreenAndExecuteOn(const WhirlTask& task, const std::vector<cv::Mat>& human,
+                          std::uint64_t augment_seed, std::uint64_t seed, SampleRecord& r) const;
   // The policies of iteration `it`'s checkpoint, when the store holds one (a resumed run).
   bool LoadCheckpoint(int it);
   // Fits π and π_exp (or behaviour cloning's regressor) to the iteration's executed samples and

@@ -38,8 +38,9 @@ nlohmann::json SimFields(const twin::Trajectory& trajectory, std::uint64_t episo
 twin::Trajectory FromWire(const twin::RobotModel& model, const JointTrajectory& wire, const nlohmann::json& sim,
                           const Eigen::VectorXd& q_default);
 
-/// The model's positions from a reading in DescribeModel's order (the gripper dropped).
-Eigen::VectorXd ModelPositions(const twin::RobotModel& model, const RobotDescription& robot,
+/// The model's positions from a reading of the joints `names` (the gripper, and joints the
+/// model lacks, dropped; the model's joints not named at 0 within their limits).
+Eigen::VectorXd ModelPositions(const twin::RobotModel& model, const std::vector<std::string>& names,
                                const std::vector<double>& reading);
 /// A reading in DescribeModel's order from the model's positions and the gripper.
 std::vector<double> WirePositions(const twin::RobotModel& model, const Eigen::VectorXd& q, bool gripper_closed);

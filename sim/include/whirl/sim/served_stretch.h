@@ -55,7 +55,7 @@ class ServedStretch : public link::RobotBackend {
   void Advance(double now_s) override;
   bool Moving() override { return moving_; }
   void Halt(const std::string& reason) override;
-  const link::EpisodeRecord* LastEpisode() override { return has_episode_ ? &episode_ : nullptr; }
+  const link::EpisodeRecord* LastEpisode() override { return episode_.execute_seq >= 0 ? &episode_ : nullptr; }
   link::CaptureRecord Capture() override;
 
  private:
@@ -72,12 +72,10 @@ class ServedStretch : public link::RobotBackend {
   Eigen::VectorXd q_start_;
   std::atomic<bool> homed_, runstopped_{false};
   bool moving_ = false;
-  std::int64_t execute_seq_ = -1;
   double now_s_ = 0;
   double ready_s_ = -1;  // when the worker's episode began to play (robot clock); -1: not yet
   std::thread worker_;
   std::shared_ptr<Simulated> simulated_, accepted_;
-  bool has_episode_ = false;
   link::EpisodeRecord episode_;
   std::unique_ptr<SimKitchenView> capture_view_;
 };
