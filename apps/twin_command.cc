@@ -59,10 +59,19 @@ RobotModel LoadRobot(const std::string& urdf, const std::vector<std::string>& pa
   return RobotModel::LoadUrdf(urdf.empty() ? DefaultStretchUrdf() : urdf, paths);
 }
 
+// The Stretch's stowed posture, next to its model (assets/stretch/stow.yaml).
+std::string DefaultStretchStow() { return (fs::path(DefaultStretchUrdf()).parent_path() / "stow.yaml").string(); }
+
 Eigen::VectorXd StartPosture(const RobotModel& robot, const std::string& joints_yaml) {
   const Eigen::VectorXd zero = robot.ZeroPositions();
   if (joints_yaml.empty()) return zero;
   return robot.PositionsFromMap(twin::LoadJointsYaml(joints_yaml), zero, joints_yaml);
+}
+
+// dry-run's start: --start, else the Stretch's stow for the Stretch's model, else every joint at 0.
+std::string DryRunStartFile(const std::string& start, const std::string& urdf) {
+  if (!start.empty() || !urdf.empty()) return start;
+  return DefaultStretchStow();
 }
 
 void PrintTree(const RobotModel& robot, int link, int depth) {
@@ -118,7 +127,8 @@ struct DryRunArgs {
 void RunDryRun(const DryRunArgs& a, bool clearance_given, bool contact_given) {
   if (a.samples.empty() && a.prior.empty()) throw std::invalid_argument("dry-run: give --samples or --prior");
   const RobotModel robot = LoadRobot(a.urdf, {});
-  const Eigen::VectorXd q0 = StartPosture(robot, a.start);
+  const std::string start_file = DryRunStartFile(a.start, a.urdf);
+  const Eigen::VectorXd q0 = StartPosture(robot, start_file);
   const PointCloud cloud = calibration::LoadPointCloud(a.scene_path);
   twin::DryRunConfig cfg = a.config.empty() ? twin::DryRunConfig{} : twin::LoadDryRunConfigYaml(a.config);
   if (a.config.empty() || clearance_given) cfg.screen.clearance_m = a.clearance;
@@ -133,9 +143,11 @@ void RunDryRun(const DryRunArgs& a, bool clearance_given, bool contact_given) {
   // A start that fails the screen would reject every sample at step 0: say so once.
   if (const twin::Verdict start = twin::SafetyFilter(screen).CheckStart(q0); !start.ok) {
     throw std::invalid_argument(twin::StartPostureMessage(start) +
-                                (a.start.empty() ? " (without --start every joint is at 0 within its limits; give --start joints.yaml)"
-                                                 : " (--start " + a.start + ")"));
+                                (!a.start.empty()  ? " (--start " + a.start + ")"
+                                 : a.urdf.empty()  ? " (without --start: the Stretch's stow, " + start_file + "; give --start joints.yaml)"
+                                                   : " (without --start every joint is at 0 within its limits; give --start joints.yaml)"));
   }
+  std::printf("start posture: %s\n", start_file.empty() ? "every joint at 0 within its limits" : start_file.c_str());
   std::vector<twin::Trajectory> trajectories;
   std::vector<twin::Verdict> verdicts;
   Progress progress("screening", static_cast<int>(psis.size()));
@@ -286,7 +298,7 @@ void AddDryRunCommand(CLI::App& app, int* exit_code) {
   auto o = std::make_shared<DryRunArgs>();
   cmd->add_option("--scene", o->scene_path, "Scene cloud in B (.pcd or .ply)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--urdf", o->urdf, "Robot model (default: the Stretch)")->check(CLI::ExistingFile);
-  cmd->add_option("--start", o->start, "joints.yaml of the start posture")->check(CLI::ExistingFile);
+  cmd->add_option("--start", o->start, "joints.yaml of the start posture (default: the Stretch's stow, assets/stretch/stow.yaml; with --urdf every joint at 0)")->check(CLI::ExistingFile);
   auto* s_opt = cmd->add_option("--samples", o->samples, "samples.jsonl: {\"psi\": [13]} per line")->check(CLI::ExistingFile);
   auto* p_opt = cmd->add_option("--prior", o->prior, "prior.yaml (psi: 13 numbers): draw residuals around it")->check(CLI::ExistingFile);
   s_opt->excludes(p_opt);

@@ -93,6 +93,7 @@ add_executable(twin_tests
   twin/screen_test.cc
   twin/screen_brute_force_test.cc
   twin/stretch_ik_test.cc
+  twin/stretch_self_collision_test.cc
   twin/trajectory_test.cc
 )
 target_link_libraries(twin_tests PRIVATE whirl::twin whirl::bullet_collision GTest::gtest_main opencv_core)

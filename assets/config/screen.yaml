@@ -26,7 +26,7 @@ screen:
   workspace_max: [1.5, 0.6, 1.5]
   clearance_m: 0.02            # robot link to scene
   self_clearance_m: 0.005      # robot link to robot link
-  contact_radius_m: 0.10       # gripper may touch the scene this close to w_interaction
+  contact_radius_m: 0.12       # gripper may touch the scene this close to w_interaction (open fingers reach 8 cm, + 4 cm)
   gripper_root_joint: joint_wrist_roll
   base_speed_unstowed: 0.1
   max_speeds:                  # the Stretch's maximum joint speeds (docs/notation.md)

@@ -1,7 +1,7 @@
 # The Stretch's stowed posture (SE3, dex wrist, standard gripper): stretch_body 0.7.31's
-# end-of-arm stow for this tool (robot_params_SE3.py), a joints.yaml for `--start`. With today's
-# model it fails the screen (assets/stretch/README.md, "Known defect"); with
-# scripts/stretch-model/proposed_stretch.urdf it passes.
+# end-of-arm stow for this tool (robot_params_SE3.py), a joints.yaml for `--start`, and the start
+# `whirl dry-run` uses without one. The model passes it 6.1 mm clear (assets/stretch/README.md,
+# "Simplifications").
 joint_lift: 0.3
 joint_arm: 0.0
 joint_wrist_yaw: 3.0

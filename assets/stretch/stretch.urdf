@@ -1,8 +1,10 @@
 <?xml version="1.0"?>
 <!--
   whirl's simplified Hello Robot Stretch (SE3, dex wrist, standard gripper) with primitive
-  collision shapes. Numbers are the published Stretch specifications; README.md next to this file gives the
-  source of each and lists what is assumed. Metres and radians.
+  collision shapes. Numbers are the published Stretch specifications and, for the wrist and gripper,
+  Hello Robot's official SE3 dex-wrist + SG3 description (its joint origins, and boxes around its
+  meshes + 1 mm); README.md next to this file gives the source of each and lists what is assumed.
+  Metres and radians.
 
   Frames. The root link base_frame is B (docs/notation.md): REP-103 (x forward, y left, z up), origin on
   the floor under the base centre, where the base stood when the episode started. The base's
@@ -105,9 +107,10 @@
   <!-- The mast's long axis is z here (the Hello description turns the mast frame so it is y). -->
   <link name="link_mast">
     <collision>
-      <!-- 0.065 .. 1.35 m above the floor: z 0.0366 .. 1.3216 in this frame -->
+      <!-- 0.065 .. 1.35 m above the floor: z 0.0366 .. 1.3216 in this frame; 0.038 x 0.038 m in section
+           (official link_mast_collision.STL, +1 mm) -->
       <origin xyz="0 0 0.6791" rpy="0 0 0"/>
-      <geometry><box size="0.038 0.10 1.285"/></geometry>
+      <geometry><box size="0.04 0.04 1.285"/></geometry>
     </collision>
   </link>
 
@@ -139,8 +142,14 @@
 
   <link name="link_arm_l4">
     <collision>
-      <origin xyz="0 0.11125 0" rpy="0 0 0"/>
-      <geometry><box size="0.075 0.2225 0.075"/></geometry>
+      <!-- Outer tube, the 0.0673 m next to its open end, which ends 0.02525 m behind link_arm_l0's origin at arm 0 (official link_arm_l4_collision.STL). Its bottom is raised to -0.0275 so that it stays 5 mm above the pitch bracket that passes under it (on the robot 1-2 mm); the real tube below that is inside link_arm_l0's box for arm <= 0.4475 m. -->
+      <origin xyz="0 0.05887 0.005" rpy="0 0 0"/>
+      <geometry><box size="0.075 0.06725 0.065"/></geometry>
+    </collision>
+    <collision>
+      <!-- The rest of the outer tube: official link_arm_l4_collision.STL up to its far end (section 0.075 as published, official 0.0754). -->
+      <origin xyz="0 0.17013 0" rpy="0 0 0"/>
+      <geometry><box size="0.075 0.15525 0.075"/></geometry>
     </collision>
   </link>
 
@@ -156,72 +165,142 @@
   <!-- link_arm_l0's frame is at the centre of the innermost tube's end. -->
   <link name="link_arm_l0">
     <collision>
-      <!-- The four inner tubes as one box, 0.52 m of travel plus 0.02 m inside the outer tube
-           at full extension: it covers the tubes at every extension (at small extensions it
-           also covers space behind the outer tube, a conservative simplification). -->
-      <origin xyz="0 0.27 0" rpy="0 0 0"/>
-      <geometry><box size="0.065 0.54 0.065"/></geometry>
+      <!-- The four inner tubes as one box, 0.52 m of travel plus 0.02 m inside the outer tube at full extension: it covers the tubes at every extension (at small extensions it also covers space behind the outer tube, a conservative simplification). It starts 0.0148 m beyond this frame, at the end of the official link_arm_l1 at arm 0; its 0.065 m section contains the real (visual) tubes, up to 0.0594 m. -->
+      <origin xyz="0 0.26262 0" rpy="0 0 0"/>
+      <geometry><box size="0.065 0.55475 0.065"/></geometry>
     </collision>
     <collision>
-      <!-- The wrist mount from the tube's end to the yaw axis, 0.083 m to +x: a plate on top
-           (z 0 .. 0.02), clear of the pitch housing as it turns. -->
-      <origin xyz="0.0415 -0.0075 0.01" rpy="0 0 0"/>
-      <geometry><box size="0.123 0.015 0.02"/></geometry>
+      <!-- The tube end and wrist mount: official link_arm_l0_collision.STL and its two ArUco plates, +1 mm: x -0.0201 .. 0.106, y -0.0263 .. 0.0333, z -0.031 .. 0.0303. -->
+      <origin xyz="0.04295 0.0035 -0.00036" rpy="0 0 0"/>
+      <geometry><box size="0.1261 0.0595 0.06129"/></geometry>
     </collision>
   </link>
 
   <joint name="joint_wrist_yaw" type="revolute">
+    <!-- Official joint_wrist_yaw origin (0.083, -0.03075, 0) in link_arm_l0, whose y is up and z along the arm: 0.083 m to +x and 0.03075 m below the tube centre, in the plane of this frame. -->
     <parent link="link_arm_l0"/>
     <child link="link_wrist_yaw"/>
-    <origin xyz="0.083 -0.031 0" rpy="0 0 0"/>
+    <origin xyz="0.083 0 -0.03075" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-1.75" upper="4.0" effort="100" velocity="6.0"/>
   </joint>
 
   <link name="link_wrist_yaw">
     <collision>
-      <origin xyz="0 0 -0.015" rpy="0 0 0"/>
-      <geometry><box size="0.04 0.04 0.05"/></geometry>
+      <!-- Yaw motor: official link_wrist_yaw_collision.STL (= its visual mesh) +1 mm: x -0.016 .. 0.016, y -0.016 .. 0.016, z -0.001 .. 0.039. -->
+      <origin xyz="0 0 0.019" rpy="0 0 0"/>
+      <geometry><box size="0.032 0.032 0.04"/></geometry>
+    </collision>
+    <collision>
+      <!-- pitch servo and bracket under the tube: official link_DW3_wrist_yaw_bottom_collision.STL and the visual mesh (x <= -0.02; the inner face is the official box's, x = -0.021, without margin), +1 mm, top at the official collision box's (0.003 m below the joint plane): x -0.077 .. -0.021, y -0.023 .. 0.0575, z -0.0568 .. -0.002. -->
+      <origin xyz="-0.04895 0.01725 -0.02938" rpy="0 0 0"/>
+      <geometry><box size="0.056 0.0805 0.05475"/></geometry>
+    </collision>
+    <collision>
+      <!-- bracket side plate beside the pitch housing: visual mesh (-0.02 <= x <= -0.012), +1 mm, top at the official collision box's (0.003 m below the joint plane): x -0.021 .. -0.011, y -0.0152 .. 0.0334, z -0.006 .. -0.002. -->
+      <origin xyz="-0.016 0.00911 -0.004" rpy="0 0 0"/>
+      <geometry><box size="0.01 0.04858 0.004"/></geometry>
+    </collision>
+    <collision>
+      <!-- bracket top plate over the pitch axis: visual mesh (x >= -0.012), +1 mm, top at the official collision box's (0.003 m below the joint plane): x -0.013 .. 0.0152, y -0.0152 .. 0.0275, z -0.006 .. -0.002. -->
+      <origin xyz="0.00109 0.00615 -0.004" rpy="0 0 0"/>
+      <geometry><box size="0.02818 0.04267 0.004"/></geometry>
     </collision>
   </link>
 
   <joint name="joint_wrist_pitch" type="revolute">
-    <!-- 0.031 m below and 0.019 m out (along the pointing axis, -y) from the yaw joint. -->
+    <!-- Official joint_wrist_pitch origin (0, -0.019455, -0.0305): 0.0305 m below the yaw joint; the 0.019455 m lies along the pitch axis (-x) and is dropped: this frame is where the pitch axis meets the yaw axis. -->
     <parent link="link_wrist_yaw"/>
     <child link="link_wrist_pitch"/>
-    <origin xyz="0 -0.019 -0.031" rpy="0 0 0"/>
+    <origin xyz="0 0 -0.0305" rpy="0 0 0"/>
     <axis xyz="-1 0 0"/>
     <limit lower="-1.57" upper="0.56" effort="100" velocity="3.0"/>
   </joint>
 
   <link name="link_wrist_pitch">
     <collision>
-      <origin xyz="0 -0.01 0" rpy="0 0 0"/>
-      <geometry><box size="0.06 0.03 0.036"/></geometry>
+      <!-- Upper half of the pitch housing, a cylinder about the pitch axis on the real part (visual mesh, radius 0.0230): radius 0.0241, x -0.0214 .. 0.0188. -->
+      <origin xyz="-0.00128 0 0" rpy="0 1.570796 0"/>
+      <geometry><cylinder radius="0.02406" length="0.04025"/></geometry>
+    </collision>
+    <collision>
+      <!-- Lower part of the pitch housing, below the pitch axis: the visual mesh +1 mm, down to the official collision box's bottom: x -0.0237 .. 0.0239, y -0.0339 .. 0.0237, z -0.058 .. 0. -->
+      <origin xyz="0.0001 -0.00508 -0.029" rpy="0 0 0"/>
+      <geometry><box size="0.04754 0.05756 0.05799"/></geometry>
+    </collision>
+    <collision>
+      <!-- Roll stage (on this link because it is symmetric about the roll axis), a disc about the roll axis: official link_DW3_wrist_roll.STL (radius 0.02), +0.5 mm in radius and +1 mm in length; the official collision box (x -0.02 .. 0.02, y -0.0255 .. -0.016, z -0.02 .. 0.02) is the square around it. -->
+      <origin xyz="0 -0.03961 -0.024" rpy="1.570796 0 0"/>
+      <geometry><cylinder radius="0.0205" length="0.0115"/></geometry>
     </collision>
   </link>
 
   <joint name="joint_wrist_roll" type="revolute">
-    <!-- 0.03 m further out along the pointing axis. -->
+    <!-- Official joint_wrist_roll origin (-0.018859, -0.024, 0.01955) in the pitch frame: 0.018859 m out along the pointing axis and 0.024 m below the pitch axis (0.1 mm along x dropped). -->
     <parent link="link_wrist_pitch"/>
     <child link="link_gripper"/>
-    <origin xyz="0 -0.03 0" rpy="0 0 0"/>
+    <origin xyz="0 -0.018858 -0.024" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
     <limit lower="-3.14" upper="3.14" effort="100" velocity="4.5"/>
   </joint>
 
-  <!-- The gripper body, from the roll joint outwards: 0.074 m along the pointing axis, 0.138 m
-       across the fingers (x), 0.098 m high. -->
+  <!-- The gripper body with the D405 camera mount on top, from the roll joint outwards (the
+       pointing axis is -y of this frame, the fingers close along x). -->
   <link name="link_gripper">
     <collision>
-      <origin xyz="0 -0.037 0" rpy="0 0 0"/>
-      <geometry><box size="0.138 0.074 0.098"/></geometry>
+      <!-- Gripper body, below the core: official link_SG3_gripper_body_collision.STL, visual mesh, D405 box and visual, ArUco, +1 mm: x -0.0227 .. 0.0228, y -0.0809 .. -0.0244, z -0.0476 .. -0.0215. -->
+      <origin xyz="0 -0.05265 -0.03456" rpy="0 0 0"/>
+      <geometry><box size="0.0455 0.0565 0.02612"/></geometry>
+    </collision>
+    <collision>
+      <!-- Gripper body, core: official link_SG3_gripper_body_collision.STL, visual mesh, D405 box and visual, ArUco, +1 mm: x -0.0379 .. 0.0379, y -0.124 .. -0.0244, z -0.0235 .. 0.0235. -->
+      <origin xyz="0 -0.0742 0" rpy="0 0 0"/>
+      <geometry><box size="0.07578 0.0996 0.047"/></geometry>
+    </collision>
+    <collision>
+      <!-- Gripper body, flange next to the roll stage (visual mesh): official link_SG3_gripper_body_collision.STL, visual mesh, D405 box and visual, ArUco, +1 mm: x -0.0145 .. 0.0145, y -0.0264 .. -0.02, z -0.0209 .. 0.021. -->
+      <origin xyz="0 -0.0232 0.00004" rpy="0 0 0"/>
+      <geometry><box size="0.02906 0.0064 0.04192"/></geometry>
+    </collision>
+    <collision>
+      <!-- Gripper body, camera mount and D405 on top, front part: official link_SG3_gripper_body_collision.STL, visual mesh, D405 box and visual, ArUco, +1 mm: x -0.026 .. 0.032, y -0.0991 .. -0.0503, z 0.0215 .. 0.0927. -->
+      <origin xyz="0.003 -0.07468 0.05709" rpy="0 0 0"/>
+      <geometry><box size="0.058 0.04876 0.07117"/></geometry>
+    </collision>
+    <collision>
+      <!-- Gripper body, camera mount, sloping back, y -0.0513 .. -0.0475: official link_SG3_gripper_body_collision.STL, visual mesh, D405 box and visual, ArUco, +1 mm: x -0.026 .. 0.032, y -0.0523 .. -0.0465, z 0.0215 .. 0.0927. -->
+      <origin xyz="0.003 -0.0494 0.05709" rpy="0 0 0"/>
+      <geometry><box size="0.058 0.0058 0.07117"/></geometry>
+    </collision>
+    <collision>
+      <!-- Gripper body, camera mount, sloping back, y -0.0475 .. -0.044: official link_SG3_gripper_body_collision.STL, visual mesh, D405 box and visual, ArUco, +1 mm: x -0.026 .. 0.032, y -0.0485 .. -0.043, z 0.0215 .. 0.0781. -->
+      <origin xyz="0.003 -0.04575 0.0498" rpy="0 0 0"/>
+      <geometry><box size="0.058 0.0055 0.05659"/></geometry>
+    </collision>
+    <collision>
+      <!-- Gripper body, camera mount, sloping back, y -0.044 .. -0.04: official link_SG3_gripper_body_collision.STL, visual mesh, D405 box and visual, ArUco, +1 mm: x -0.026 .. 0.032, y -0.045 .. -0.039, z 0.0215 .. 0.0646. -->
+      <origin xyz="0.003 -0.042 0.04307" rpy="0 0 0"/>
+      <geometry><box size="0.058 0.006 0.04314"/></geometry>
+    </collision>
+    <collision>
+      <!-- Gripper body, camera mount, sloping back, y -0.04 .. -0.0365: official link_SG3_gripper_body_collision.STL, visual mesh, D405 box and visual, ArUco, +1 mm: x -0.026 .. 0.032, y -0.041 .. -0.0355, z 0.0215 .. 0.0493. -->
+      <origin xyz="0.003 -0.03825 0.03538" rpy="0 0 0"/>
+      <geometry><box size="0.058 0.0055 0.02776"/></geometry>
+    </collision>
+    <collision>
+      <!-- Gripper body, camera mount, sloping back, y -0.0365 .. -0.0333: official link_SG3_gripper_body_collision.STL, visual mesh, D405 box and visual, ArUco, +1 mm: x -0.026 .. 0.032, y -0.0375 .. -0.0323, z 0.0215 .. 0.0358. -->
+      <origin xyz="0.003 -0.0349 0.02865" rpy="0 0 0"/>
+      <geometry><box size="0.058 0.0052 0.01431"/></geometry>
+    </collision>
+    <collision>
+      <!-- Gripper body, camera mount, sloping back, y -0.0333 .. 0: official link_SG3_gripper_body_collision.STL, visual mesh, D405 box and visual, ArUco, +1 mm: x -0.026 .. 0.032, y -0.0343 .. -0.0244, z 0.0215 .. 0.0255. -->
+      <origin xyz="0.003 -0.02935 0.02348" rpy="0 0 0"/>
+      <geometry><box size="0.058 0.0099 0.00395"/></geometry>
     </collision>
   </link>
 
-  <!-- Fingers 0.19 m long from the body's front face, fixed open (0.08 m between them): the
-       closed fingers lie inside this envelope. Left is +x: the gripper's left when it points
-       along -y with z up. -->
+  <!-- Fingers fixed: each finger's shapes are the space it sweeps from closed to open, so both
+       states lie inside them. Left is +x: the gripper's left when it points along -y with z up. -->
   <joint name="joint_gripper_finger_left" type="fixed">
     <parent link="link_gripper"/>
     <child link="link_gripper_finger_left"/>
@@ -230,8 +309,14 @@
 
   <link name="link_gripper_finger_left">
     <collision>
-      <origin xyz="0 -0.095 0" rpy="0 0 0"/>
-      <geometry><box size="0.02 0.19 0.02"/></geometry>
+      <!-- Official link_SG3_gripper_finger_left, visual mesh (the real part) + 1 mm, in its own frame, open (finger joints 0.275 rad: 0.09 m between the fingertips). -->
+      <origin xyz="-0.00427 -0.07628 0" rpy="-3.141593 0 -1.378688"/>
+      <geometry><box size="0.19089 0.03451 0.025"/></geometry>
+    </collision>
+    <collision>
+      <!-- Official link_SG3_gripper_fingertip_left, visual mesh (the real part) + 1 mm, in its own frame, open (finger joints 0.275 rad: 0.09 m between the fingertips). -->
+      <origin xyz="0.0114 -0.16034 0" rpy="-1.570796 0 2.024704"/>
+      <geometry><box size="0.042 0.042 0.01874"/></geometry>
     </collision>
   </link>
 
@@ -243,17 +328,24 @@
 
   <link name="link_gripper_finger_right">
     <collision>
-      <origin xyz="0 -0.095 0" rpy="0 0 0"/>
-      <geometry><box size="0.02 0.19 0.02"/></geometry>
+      <!-- Official link_SG3_gripper_finger_right, visual mesh (the real part) + 1 mm, in its own frame, open (finger joints 0.275 rad: 0.09 m between the fingertips). -->
+      <origin xyz="0.00408 -0.07628 0" rpy="3.141593 0 1.37871"/>
+      <geometry><box size="0.19089 0.03451 0.025"/></geometry>
+    </collision>
+    <collision>
+      <!-- Official link_SG3_gripper_fingertip_right, visual mesh (the real part) + 1 mm, in its own frame, open (finger joints 0.275 rad: 0.09 m between the fingertips). -->
+      <origin xyz="-0.01159 -0.16034 0" rpy="1.570796 0 1.116911"/>
+      <geometry><box size="0.04199 0.04199 0.01874"/></geometry>
     </collision>
   </link>
 
-  <!-- G: 0.23 m from the roll joint along the pointing axis; parallel to link_gripper (the
+  <!-- G: 0.251 m from the roll joint along the pointing axis (official: 0.23 m from the gripper
+       body's frame, 0.021 m beyond the roll joint); parallel to link_gripper (the
        pointing axis is its -y, the fingers close along its x). -->
   <joint name="joint_grasp_center" type="fixed">
     <parent link="link_gripper"/>
     <child link="link_grasp_center"/>
-    <origin xyz="0 -0.23 0" rpy="0 0 0"/>
+    <origin xyz="0 -0.251 0" rpy="0 0 0"/>
   </joint>
 
   <link name="link_grasp_center"/>

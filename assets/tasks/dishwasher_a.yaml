@@ -28,8 +28,8 @@ X_BC:
   quaternion_xyzw: [0.751254, -0.399341, 0.246652, -0.464011]
 camera: cameras/d415.yaml
 start_posture:                 # the grasp centre at the handle's height, arm retracted
-  joint_lift: 0.59
-  joint_arm: 0.05
+  joint_lift: 0.644
+  joint_arm: 0.09
   joint_wrist_yaw: 0.0
   joint_wrist_pitch: 0.0
   joint_wrist_roll: 0.0

@@ -29,8 +29,8 @@ X_BC:
   quaternion_xyzw: [0.733940, -0.383472, 0.259609, -0.496875]
 camera: cameras/d415.yaml
 start_posture:                 # the grasp centre at the handle's height, arm retracted
-  joint_lift: 0.63
-  joint_arm: 0.05
+  joint_lift: 0.684
+  joint_arm: 0.09
   joint_wrist_yaw: 0.0
   joint_wrist_pitch: 0.0
   joint_wrist_roll: 0.0

@@ -19,8 +19,8 @@ X_BC:
   quaternion_xyzw: [-0.59865, -0.689306, 0.308055, 0.26754]
 camera: cameras/d415.yaml
 start_posture:                 # the grasp centre at the handle's height, arm retracted
-  joint_lift: 0.51
-  joint_arm: 0.05
+  joint_lift: 0.564
+  joint_arm: 0.09
   joint_wrist_yaw: 0.0
   joint_wrist_pitch: 0.0
   joint_wrist_roll: 0.0

@@ -27,8 +27,8 @@ camera:                       # a second D415, its intrinsics written inline
   distortion_model: plumb_bob
   distortion: [0.11, -0.24, -0.0004, 0.0006, 0.1]
 start_posture:                 # the grasp centre at the handle's height, arm retracted
-  joint_lift: 0.43
-  joint_arm: 0.05
+  joint_lift: 0.484
+  joint_arm: 0.09
   joint_wrist_yaw: 0.0
   joint_wrist_pitch: 0.0
   joint_wrist_roll: 0.0

@@ -19,8 +19,8 @@ X_BC:
   quaternion_xyzw: [-0.643369, -0.6007, 0.323886, 0.346892]
 camera: cameras/d415.yaml
 start_posture:                 # the grasp centre at the handle's height, arm retracted
-  joint_lift: 0.62
-  joint_arm: 0.05
+  joint_lift: 0.674
+  joint_arm: 0.09
   joint_wrist_yaw: 0.0
   joint_wrist_pitch: 0.0
   joint_wrist_roll: 0.0

@@ -19,8 +19,8 @@ X_BC:
   quaternion_xyzw: [-0.660316, 0.602418, -0.302221, 0.331267]
 camera: cameras/d415.yaml
 start_posture:                 # the grasp centre at the handle's height, arm retracted
-  joint_lift: 0.54
-  joint_arm: 0.05
+  joint_lift: 0.594
+  joint_arm: 0.09
   joint_wrist_yaw: 0.0
   joint_wrist_pitch: 0.0
   joint_wrist_roll: 0.0

@@ -20,18 +20,6 @@ namespace {
 // project put it at (0, 0). Measured on rendered tags in tag_detector_test (RenderedCornerError).
 constexpr double kApriltagToOpenCvPx = -0.5;
 
-struct FamilyDeleter {
-  TagFamily family;
-  void operator()(apriltag_family_t* f) const {
-    if (f == nullptr) return;
-    if (family == TagFamily::kTag36h11) {
-      tag36h11_destroy(f);
-    } else {
-      tagStandard41h12_destroy(f);
-    }
-  }
-};
-
 }  // namespace
 
 TagFamily ParseTagFamily(const std::string& name) {
@@ -72,6 +60,18 @@ std::array<Eigen::Vector3d, 4> TagCornersInT(double size_m) {
 }
 
 struct TagDetector::Impl {
+  // Not in the anonymous namespace: Impl has external linkage.
+  struct FamilyDeleter {
+    TagFamily family;
+    void operator()(apriltag_family_t* f) const {
+      if (f == nullptr) return;
+      if (family == TagFamily::kTag36h11) {
+        tag36h11_destroy(f);
+      } else {
+        tagStandard41h12_destroy(f);
+      }
+    }
+  };
   std::unique_ptr<apriltag_family_t, FamilyDeleter> family;
   std::unique_ptr<apriltag_detector_t, decltype(&apriltag_detector_destroy)> detector{
       nullptr, &apriltag_detector_destroy};
@@ -83,7 +83,7 @@ TagDetector::TagDetector(const TagDetectorOptions& options)
   if (!options.IsValid(&why)) throw std::invalid_argument("tag detector options: " + why);
   apriltag_family_t* f = options.family == TagFamily::kTag36h11 ? tag36h11_create()
                                                                  : tagStandard41h12_create();
-  impl_->family = std::unique_ptr<apriltag_family_t, FamilyDeleter>(f, {options.family});
+  impl_->family = std::unique_ptr<apriltag_family_t, Impl::FamilyDeleter>(f, {options.family});
   impl_->detector.reset(apriltag_detector_create());
   if (!impl_->family || !impl_->detector) throw std::runtime_error("apriltag: allocation failed");
   apriltag_detector_t* td = impl_->detector.get();
@@ -108,8 +108,16 @@ std::vector<TagDetection> TagDetector::Detect(const cv::Mat& image) {
     throw std::invalid_argument("tag detection: image must be 8-bit grey or BGR");
   }
   image_u8_t im{gray.cols, gray.rows, static_cast<int32_t>(gray.step[0]), gray.data};
+  std::vector<TagDetection> out = DetectAt(&im, options_.decimate);
+  if (out.empty() && options_.retry_full_resolution && options_.decimate > 1.0) out = DetectAt(&im, 1.0);
+  return out;
+}
+
+std::vector<TagDetection> TagDetector::DetectAt(const image_u8_t* im, double decimate) {
+  apriltag_detector_t* td = impl_->detector.get();
+  td->quad_decimate = static_cast<float>(decimate);
   std::unique_ptr<zarray_t, decltype(&apriltag_detections_destroy)> found(
-      apriltag_detector_detect(impl_->detector.get(), &im), &apriltag_detections_destroy);
+      apriltag_detector_detect(td, const_cast<image_u8_t*>(im)), &apriltag_detections_destroy);
   std::vector<TagDetection> out;
   for (int i = 0; i < zarray_size(found.get()); ++i) {
     apriltag_detection_t* det = nullptr;

@@ -34,12 +34,13 @@ struct SetUp {
   double depth_scale = 1.0;
 };
 
-// On the gripper body's top face (box centred at (0, -0.037, 0), 9.8 cm tall), facing +z of the
-// link: x_T = x_M, y_T = -y_M, z_T = -z_M (into the tag).
+// On the top of the gripper's D405 camera mount (assets/stretch/stretch.urdf: that box's top at
+// z 0.0927 of link_gripper, centred at x 0.003, y -0.0747, 5.8 x 4.9 cm), on a card 0.5 mm above
+// it, facing +z of the link: x_T = x_M, y_T = -y_M, z_T = -z_M (into the tag).
 Pose NominalMount() {
   Pose X_MT = Pose::Identity();
   X_MT.linear() = Vector3d(1, -1, -1).asDiagonal();
-  X_MT.translation() = Vector3d(0.0, -0.037, 0.0495);
+  X_MT.translation() = Vector3d(0.003, -0.0747, 0.0932);
   return X_MT;
 }
 

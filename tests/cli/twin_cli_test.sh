@@ -60,14 +60,14 @@ ply3() {  # ply3 FILE "x y z" ...
   printf 'ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\nend_header\n' "$#" > "$f"
   for p in "$@"; do echo "$p" >> "$f"; done
 }
-ply3 "$work/A.ply" "-0.283 -1.084 1.089" "0.019 -0.484 0.7894"
-ply3 "$work/B.ply" "-0.283 -1.084 1.089" "0.019 -0.484 0.7894" "0.034 -0.484 0.7894"
+ply3 "$work/A.ply" "-0.283 -1.084 1.089" "0.02148 -0.39893 0.73515"
+ply3 "$work/B.ply" "-0.283 -1.084 1.089" "0.02148 -0.39893 0.73515" "0.04602 -0.39416 0.73515"
 printf 'joint_lift: 0.6\njoint_arm: 0.1\n' > "$work/start16.yaml"
 echo '{"psi": [0.3, -0.75, 1.0, 0.3, -0.70, 1.0, 0.3, -0.65, 1.0, 0, 0, 0, 1]}' > "$work/s16.jsonl"
 for s in A B; do
   expect_code 2 "dry-run issue 16 scene $s" -- "$whirl" dry-run --scene "$work/$s.ply" --start "$work/start16.yaml" --samples "$work/s16.jsonl" --out "$work/v16$s.jsonl"
   expect_text "$work/err" 'the start posture fails the screen: scene_collision at link_gripper_finger_left' "scene $s: the 1 cm obstacle at the start"
-  expect_text "$work/err" 'link_gripper_finger_left is 10 mm from what the camera saw at [0.019, -0.484, 0.789]' "scene $s: the distance and the point"
+  expect_text "$work/err" 'link_gripper_finger_left is 10 mm from what the camera saw at [0.021, -0.399, 0.735]' "scene $s: the distance and the point"
 done
 # A scene file keeps its voxel edge: made at 5 cm, dry-run screens 5 cm cubes, and a config that
 # asks for another edge is refused by name.
@@ -78,11 +78,21 @@ printf 'scene:\n  resolution_m: 0.02\n' > "$work/res2.yaml"
 expect_code 2 "dry-run with another voxel edge" -- "$whirl" dry-run --scene "$work/scene5.pcd" --config "$work/res2.yaml" --samples "$work/s16.jsonl" --out "$work/x.jsonl"
 expect_text "$work/err" "scene5.pcd was made with 0.050000 m voxels but" "resolution conflict named"
 
-# A start posture that fails the screen is refused once, saying so (without --start: lift 0,
-# where the wrist's pitch link meets the base).
-expect_code 2 "dry-run from a colliding start" -- "$whirl" dry-run --scene "$work/scene.pcd" --samples "$work/s16.jsonl" --out "$work/x.jsonl"
+# A start posture that fails the screen is refused once, saying so: lift 0, where the wrist,
+# which hangs under the arm, meets the base.
+printf 'joint_lift: 0.0\njoint_arm: 0.0\n' > "$work/low.yaml"
+expect_code 2 "dry-run from a colliding start" -- "$whirl" dry-run --scene "$work/scene.pcd" --start "$work/low.yaml" --samples "$work/s16.jsonl" --out "$work/x.jsonl"
 expect_text "$work/err" "the start posture fails the screen: self_collision" "start posture named as the problem"
-expect_text "$work/err" "without --start" "the missing --start named"
+expect_text "$work/err" "(--start $work/low.yaml)" "the --start file named"
+[ ! -f "$work/x.jsonl" ] || fail "a refused start posture wrote verdicts"
+# Without --start the Stretch starts from its stow, which passes; with another model, from every
+# joint at 0, here the same Stretch at lift 0, refused.
+expect_code 0 "dry-run from the stow" -- "$whirl" dry-run --scene "$work/scene.pcd" --samples "$work/samples.jsonl" --out "$work/vstow.jsonl"
+expect_text "$work/out" "start posture: " "the start named"
+expect_text "$work/out" "assets/stretch/stow.yaml" "the stow file named"
+expect_text "$work/vstow.jsonl" '"index":0,"ok":true' "a reachable sample passes from the stow"
+expect_code 2 "dry-run, another model, no --start" -- "$whirl" dry-run --scene "$work/scene.pcd" --urdf "$(dirname "$0")/../../assets/stretch/stretch.urdf" --samples "$work/s16.jsonl" --out "$work/x.jsonl"
+expect_text "$work/err" "without --start every joint is at 0" "the missing --start named"
 [ ! -f "$work/x.jsonl" ] || fail "a refused start posture wrote verdicts"
 printf '{"psi": [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]}\n' > "$work/short.jsonl"
 expect_code 2 "12 numbers" -- "$whirl" dry-run --scene "$work/scene.pcd" --samples "$work/short.jsonl" --out "$work/x.jsonl"

@@ -61,7 +61,7 @@ class PhysicsTest : public ::testing::Test {
     EXPECT_FALSE(trajectory.ik_failure) << *trajectory.ik_failure;
     return RunEpisode(task, robot_, trajectory);
   }
-  // The start posture with the lift at 1.05 m: the hand 1.24 m up, above every counter top, so
+  // The start posture with the lift at 1.05 m: the hand 1.19 m up, above every counter top, so
   // that the kitchen's parts move free of the robot (at the start posture the gripper stands
   // where a drawer opened past about 0.28 m would be).
   Eigen::VectorXd ClearOfTheKitchen(const Task& task) const {
@@ -191,8 +191,11 @@ TEST_F(PhysicsTest, LimitStopsADrawerThrownPastItsTravel) {
 TEST_F(PhysicsTest, LimitStopsADrawerPulledPastItsTravel) {
   // The robot stands 10 cm further back, so that its arm can pull the handle 0.45 m: 5 cm past
   // the drawer's 0.40 m travel (no retract after, which would take the arm past its own limit).
+  // It starts with the arm all in, so that the return to the start after the pull retracts the
+  // hand further instead of pushing the drawer back off its limit.
   Task task = Load("drawer_a");
   task.X_WB.translation().y() += 0.10;
+  task.start_posture["joint_arm"] = 0.0;
   const Eigen::Vector3d h = HandlePosition_B(task, 0.0);
   const Eigen::Vector3d axis = DrawerAxis_B(task);
   twin::TrajectoryOptions no_retract;
@@ -315,12 +318,13 @@ TEST_F(PhysicsTest, PushesADrawerClosedByContact) {
   const Eigen::Vector3d h = HandlePosition_B(task, 0.20);
   const Eigen::Vector3d axis = DrawerAxis_B(task);
   // The open fingers straddle the bar (roll pi/2) and their tips push on the drawer's front.
-  const EpisodeOutcome o = Run(task, MakePsi(h, h - 0.09 * axis, h - 0.18 * axis, M_PI / 2, false));
+  const EpisodeOutcome o = Run(task, MakePsi(h, h - 0.10 * axis, h - 0.21 * axis, M_PI / 2, false));
   EXPECT_FALSE(o.grasped);
   EXPECT_FALSE(o.stopped) << o.stop_reason;
-  // The tips start 1 mm from the front (35 mm stand-off, 34 mm of finger beyond G) and the
-  // drawer coasts up to 8 mm after the hand stops: 0.18 m, within 1 cm.
-  EXPECT_NEAR(o.object_displacement, 0.18, 0.01);
+  // The tips start 29 mm from the front (35 mm stand-off, 6 mm of fingertip beyond G), so the
+  // hand pushes the front 0.181 m, and the drawer coasts up to 8 mm after the hand stops:
+  // 0.185 m, within 1 cm.
+  EXPECT_NEAR(o.object_displacement, 0.185, 0.01);
   EXPECT_TRUE(o.success);
   const ContactRecord* c = FindContact(o, "finger", "drawer");
   ASSERT_NE(c, nullptr);
@@ -328,18 +332,21 @@ TEST_F(PhysicsTest, PushesADrawerClosedByContact) {
   EXPECT_GT(c->last_t_s, c->first_t_s);
 }
 
-// A sample of the af2dcfe study (door_b, WHIRL, seed 0): after the release, the return to the
-// start posture brings the left finger down onto the door's handle from above, a direction the
-// hinge holds. The kinematic robot's contact there got an unbounded impulse from the solver, a
-// sliver of which turned the door: from 0.64 to 1.89 rad (its limit) within 0.2 s, Bullet's
-// 100 rad/s joint speed, and the contact record said 3.6e7 N. With the push capped at what the
-// Stretch's guarded moves allow, the door does not jump.
+// A sample of the af2dcfe study (door_b, WHIRL, seed 0) once brought the left finger down onto
+// the door's handle from above, a direction the hinge holds, on the return to the start posture.
+// The kinematic robot's contact there got an unbounded impulse from the solver, a sliver of which
+// turned the door from 0.64 to 1.89 rad (its limit) within 0.2 s, and the contact record said
+// 3.6e7 N. With the gripper of the official description (2026-12-22) that sample no longer
+// presses there, so the open gripper pressing the closed door 6 cm into its frame stands in: a
+// part pressed where it cannot move. With the push capped at what the Stretch's guarded moves
+// allow, no contact exceeds the cap and the door does not jump; without the cap the contact
+// takes more than the cap, which is all the cap is for.
 TEST_F(PhysicsTest, APartPressedWhereItCannotMoveIsNotFlung) {
   const Task task = Load("door_b");
-  twin::Psi psi;
-  psi.v = {-0.090656, -0.773530, 0.800058, -0.087611, -0.683152, 0.789173, -0.009934, -0.543205,
-           0.794214, -0.023545, 0.003430, 1.367705, 1.017844};
-  const twin::Trajectory trajectory = twin::MakeTrajectory(robot_, ik_, StartPositions(task, robot_), psi);
+  const Eigen::Vector3d h = HandlePosition_B(task, 0.0);
+  const Eigen::Vector3d in(0, -1, 0);  // into the cabinet, away from the robot
+  const twin::Trajectory trajectory = twin::MakeTrajectory(
+      robot_, ik_, StartPositions(task, robot_), MakePsi(h, h + 0.03 * in, h + 0.06 * in, 0.0, false));
   ASSERT_FALSE(trajectory.ik_failure);
   const int q = Q(task, "door_hinge");
   auto fastest_turn = [&](const PhysicsOptions& options, EpisodeOutcome* o) {
@@ -351,22 +358,22 @@ TEST_F(PhysicsTest, APartPressedWhereItCannotMoveIsNotFlung) {
     }, /*frame_period_s=*/0.01);
     return fastest;
   };
+  auto strongest = [](const EpisodeOutcome& o) {
+    double f = 0.0;
+    for (const ContactRecord& c : o.contacts) f = std::max(f, c.max_force_n);
+    return f;
+  };
   EpisodeOutcome capped;
-  const double capped_speed = fastest_turn(PhysicsOptions{}, &capped);
-  EXPECT_TRUE(capped.grasped);
+  EXPECT_LT(fastest_turn(PhysicsOptions{}, &capped), 5.0);
+  EXPECT_FALSE(capped.grasped);
   EXPECT_GT(capped.push_capped_steps, 0);
-  // The hand swings the door at up to ~0.6 rad/s (0.14 m/s at the handle, 0.25 m from the hinge,
-  // and the return's wrist turn); nothing turns it at 5.
-  EXPECT_LT(capped_speed, 5.0);
-  for (const ContactRecord& c : capped.contacts) {
-    EXPECT_LE(c.max_force_n, PhysicsOptions{}.max_push_force_n + 1e-9) << c.robot_link << " on " << c.kitchen_link;
-  }
-  // The same sample without the cap (a limit no contact reaches) flings the door, as before.
+  EXPECT_LE(strongest(capped), PhysicsOptions{}.max_push_force_n + 1e-9);
   PhysicsOptions uncapped;
   uncapped.max_push_force_n = 1e15;
-  EpisodeOutcome flung;
-  EXPECT_GT(fastest_turn(uncapped, &flung), 20.0);
-  EXPECT_EQ(flung.push_capped_steps, 0);
+  EpisodeOutcome pressed;
+  fastest_turn(uncapped, &pressed);
+  EXPECT_EQ(pressed.push_capped_steps, 0);
+  EXPECT_GT(strongest(pressed), PhysicsOptions{}.max_push_force_n);
 }
 
 TEST_F(PhysicsTest, GuardedStopAtTheCounterTop) {
@@ -424,8 +431,9 @@ TEST_F(PhysicsTest, RunEpisodeReportsFrames) {
   const EpisodeOutcome plain = RunEpisode(task, robot_, trajectory);
   EXPECT_EQ(OutcomeJson(RunEpisode(task, robot_, trajectory), task), OutcomeJson(plain, task));
   // Observing cuts the trajectory's steps at the frame times (the same straight joint-space
-  // lines, rounded differently): the outcome agrees to rounding.
-  EXPECT_NEAR(plain.object_displacement, o.object_displacement, 1e-6);
+  // lines, rounded differently): the outcome agrees to 0.1 mm (0.06 mm measured: the grasp's
+  // constraint carries the rounding through the 0.22 m pull).
+  EXPECT_NEAR(plain.object_displacement, o.object_displacement, 1e-4);
   EXPECT_EQ(plain.grasp_t_s, o.grasp_t_s);
   // An empty trajectory is refused.
   EXPECT_THROW(RunEpisode(task, robot_, twin::Trajectory{}), std::invalid_argument);

@@ -534,20 +534,22 @@ TEST_F(StretchTest, GraspCentreAtZeroFromThePublishedGeometry) {
   // up the mast (published: assets/stretch/README.md, "Where each number comes from").
   const Eigen::Vector3d p_lift(-0.067 - 0.037, 0.135, 0.0284 + 0.167);
   EXPECT_NEAR((PoseOf(q, "link_lift").translation() - p_lift).norm(), 0, 1e-12);
-  // Outer tube's end: (-0.03, -0.27, 0.025) from the carriage (assumed, the same README); the
-  // wrist yaw at (0.083, -0.031, 0) from it; pitch 0.019 out and 0.031 down; roll 0.03 further
-  // out; the grasp centre 0.23 out (published, the same README). "Out" is -y at zero wrist angles.
+  // Outer tube's end: (-0.03, -0.27, 0.025) from the carriage (assumed, the same README). The
+  // wrist hangs under the arm as in Hello Robot's official SE3 dex-wrist description, its origins
+  // read in B (the same README): the yaw joint 0.083 to +x and 0.03075 down from the tube's end;
+  // the pitch joint 0.0305 further down; the roll joint 0.018858 out and 0.024 down; the grasp
+  // centre 0.251 out. "Out" is -y at zero wrist angles.
   const Eigen::Vector3d p_tip = p_lift + Eigen::Vector3d(-0.03, -0.27, 0.025);
-  const Eigen::Vector3d p_yaw = p_tip + Eigen::Vector3d(0.083, -0.031, 0);
-  const Eigen::Vector3d p_pitch = p_yaw + Eigen::Vector3d(0, -0.019, -0.031);
-  const Eigen::Vector3d p_roll = p_pitch + Eigen::Vector3d(0, -0.03, 0);
-  const Eigen::Vector3d p_G = p_roll + Eigen::Vector3d(0, -0.23, 0);
+  const Eigen::Vector3d p_yaw = p_tip + Eigen::Vector3d(0.083, 0, -0.03075);
+  const Eigen::Vector3d p_pitch = p_yaw + Eigen::Vector3d(0, 0, -0.0305);
+  const Eigen::Vector3d p_roll = p_pitch + Eigen::Vector3d(0, -0.018858, -0.024);
+  const Eigen::Vector3d p_G = p_roll + Eigen::Vector3d(0, -0.251, 0);
   // Sums of a few decimals: 1e-12 m.
   EXPECT_NEAR((PoseOf(q, "link_wrist_yaw").translation() - p_yaw).norm(), 0, 1e-12);
   EXPECT_NEAR((PoseOf(q, "link_wrist_pitch").translation() - p_pitch).norm(), 0, 1e-12);
   EXPECT_NEAR((PoseOf(q, "link_gripper").translation() - p_roll).norm(), 0, 1e-12);
   EXPECT_NEAR((PoseOf(q, "link_grasp_center").translation() - p_G).norm(), 0, 1e-12);
-  EXPECT_NEAR((p_G - Eigen::Vector3d(-0.051, -0.445, 0.1894)).norm(), 0, 1e-12);
+  EXPECT_NEAR((p_G - Eigen::Vector3d(-0.051, -0.404858, 0.13515)).norm(), 0, 1e-12);
   // Neutral orientation: pointing along -y of B, fingers side by side along x.
   EXPECT_TRUE(PoseOf(q, "link_grasp_center").linear().isApprox(Eigen::Matrix3d::Identity()));
 }
@@ -605,7 +607,7 @@ TEST_F(StretchTest, WristSignConventions) {
   EXPECT_NEAR((x_G - Eigen::Vector3d(0, 0, 1)).norm(), 0,
               tol);  // the fingers now one above the other
   // Rolling and pitching turn about axes through the roll and pitch joints: the grasp centre
-  // stays 0.23 m from the roll joint, and the roll joint 0.03 m from the pitch joint.
+  // stays 0.251 m from the roll joint, and the roll joint |(0.018858, 0.024)| from the pitch joint.
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> U(0, 1);
   for (int i = 0; i < 200; ++i) {
@@ -620,10 +622,10 @@ TEST_F(StretchTest, WristSignConventions) {
     EXPECT_NEAR((X_BG.linear() - R).norm(), 0, tol);
     const Pose X_BR = PoseOf(q, "link_gripper");
     EXPECT_NEAR(
-        (X_BG.translation() - X_BR.translation() - 0.23 * R * -Eigen::Vector3d::UnitY()).norm(), 0,
+        (X_BG.translation() - X_BR.translation() - 0.251 * R * -Eigen::Vector3d::UnitY()).norm(), 0,
         tol);
-    EXPECT_NEAR((X_BR.translation() - PoseOf(q, "link_wrist_pitch").translation()).norm(), 0.03,
-                tol);
+    EXPECT_NEAR((X_BR.translation() - PoseOf(q, "link_wrist_pitch").translation()).norm(),
+                std::hypot(0.018858, 0.024), tol);
     // Poses stay rigid: X * X^-1 == I.
     EXPECT_TRUE((X_BG * X_BG.inverse()).isApprox(Pose::Identity(), 1e-12));
   }
@@ -649,105 +651,7 @@ TEST_F(StretchTest, Adjacency) {
                std::invalid_argument);
 }
 
-// Oriented boxes bounding each collision shape, for a conservative overlap test.
-struct Obb {
-  Eigen::Vector3d centre;
-  Eigen::Matrix3d R;
-  Eigen::Vector3d half;
-};
-
-Obb Bound(const CollisionShape& s, const Pose& X_BL) {
-  const Pose X_BS = X_BL * s.X_LS;
-  switch (s.kind) {
-    case CollisionShape::Kind::kBox:
-      return {X_BS.translation(), X_BS.linear(), s.size / 2};
-    case CollisionShape::Kind::kCylinder:
-      return {X_BS.translation(), X_BS.linear(),
-              Eigen::Vector3d(s.size[0], s.size[0], s.size[1] / 2)};
-    case CollisionShape::Kind::kSphere:
-      return {X_BS.translation(), X_BS.linear(), Eigen::Vector3d::Constant(s.size[0])};
-    case CollisionShape::Kind::kConvexHull:
-      break;
-  }
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
-  for (const Eigen::Vector3d& v : s.hull_vertices) {
-    lo = lo.cwiseMin(v);
-    hi = hi.cwiseMax(v);
-  }
-  return {X_BS * ((lo + hi) / 2), X_BS.linear(), (hi - lo) / 2};
-}
-
-// Separating-axis test of two oriented boxes (15 axes).
-bool Overlap(const Obb& a, const Obb& b) {
-  std::vector<Eigen::Vector3d> axes;
-  for (int i = 0; i < 3; ++i) {
-    axes.push_back(a.R.col(i));
-    axes.push_back(b.R.col(i));
-    for (int k = 0; k < 3; ++k) axes.push_back(a.R.col(i).cross(b.R.col(k)));
-  }
-  const Eigen::Vector3d d = b.centre - a.centre;
-  for (const Eigen::Vector3d& axis : axes) {
-    if (axis.norm() < 1e-9) continue;
-    const Eigen::Vector3d n = axis.normalized();
-    double ra = 0, rb = 0;
-    for (int i = 0; i < 3; ++i) {
-      ra += a.half[i] * std::abs(a.R.col(i).dot(n));
-      rb += b.half[i] * std::abs(b.R.col(i).dot(n));
-    }
-    if (std::abs(d.dot(n)) > ra + rb) return false;
-  }
-  return true;
-}
-
-// The pairs of non-adjacent links whose bounding boxes overlap at q.
-std::vector<std::string> SelfOverlaps(const RobotModel& robot, const Eigen::VectorXd& q) {
-  const std::vector<Pose> X = robot.ForwardKinematics(q);
-  std::vector<std::string> out;
-  for (size_t a = 0; a < robot.links().size(); ++a) {
-    for (size_t b = a + 1; b < robot.links().size(); ++b) {
-      if (robot.AreAdjacent(static_cast<int>(a), static_cast<int>(b))) continue;
-      for (const CollisionShape& sa : robot.links()[a].collisions) {
-        for (const CollisionShape& sb : robot.links()[b].collisions) {
-          if (Overlap(Bound(sa, X[a]), Bound(sb, X[b]))) {
-            out.push_back(robot.links()[a].name + "/" + robot.links()[b].name);
-          }
-        }
-      }
-    }
-  }
-  return out;
-}
-
-TEST_F(StretchTest, CommonPosturesAreFreeOfSelfCollision) {
-  // The screen rejects a sample whose trajectory self-collides, so the postures of interactions
-  // must not, even with the shapes' bounding boxes (a conservative test). The simplified gripper
-  // folds into the arm for wrist yaw below -0.5 or above 1.65 rad (assets/stretch/README.md).
-  auto posture = [this](double lift, double arm, double yaw, double pitch, double roll) {
-    Eigen::VectorXd q = robot_.ZeroPositions();
-    q[Q("joint_lift")] = lift;
-    q[Q("joint_arm")] = arm;
-    q[Q("joint_wrist_yaw")] = yaw;
-    q[Q("joint_wrist_pitch")] = pitch;
-    q[Q("joint_wrist_roll")] = roll;
-    return q;
-  };
-  std::vector<Eigen::VectorXd> postures = {
-      posture(0, 0, 0, 0, 0),          posture(0.6, 0.05, 0, 0, 0),
-      posture(0.6, 0.52, 0, -1.57, 0), posture(0.8, 0.3, M_PI / 2, 0, M_PI / 2),
-      posture(1.1, 0, 0, -1.57, 3.14), posture(0.4, 0.2, -0.5, 0.56, 1.0)};
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> U(0, 1);
-  for (int i = 0; i < 300; ++i) {
-    postures.push_back(posture(0.3 + 0.8 * U(rng), 0.52 * U(rng), -0.5 + 2.15 * U(rng),
-                               -1.57 + 2.13 * U(rng), -3.14 + 6.28 * U(rng)));
-  }
-  for (const Eigen::VectorXd& q : postures) {
-    const auto overlaps = SelfOverlaps(robot_, q);
-    EXPECT_TRUE(overlaps.empty()) << "at " << q.transpose() << ": " << overlaps.front();
-  }
-  // And the fold is reported: the gripper against the arm's end at yaw pi.
-  EXPECT_FALSE(SelfOverlaps(robot_, posture(0.6, 0.1, M_PI, 0, 0)).empty());
-}
+// Self-collision of the shipped model, through the screen itself: stretch_self_collision_test.cc.
 
 // ---------------------------------------------------------------------------------------------
 // joints.yaml and PositionsFromMap.

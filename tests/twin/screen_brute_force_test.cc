@@ -366,7 +366,9 @@ TEST_F(ScreenBruteForceTest, SceneVerdictEqualsBruteForce) {
     ScreenOptions o;
     o.clearance_m = std::array{0.0, 0.01, 0.02, 0.02, 0.04}[trial % 5];
     const Context c = RandomContext(q);
-    std::vector<Eigen::Vector3f> points = PointsNear(q, 1 + static_cast<int>(U_(rng_) * 6));
+    // 1-4 patches: the model's 31 shapes draw most patches into the clearance, and more would
+    // leave too few clear cases.
+    std::vector<Eigen::Vector3f> points = PointsNear(q, 1 + static_cast<int>(U_(rng_) * 4));
     if (c.step) {  // and something to touch around the grasp centre, inside the zone and out
       for (int j = 0; j < 6; ++j) {
         const Vector3d p = c.step->p_BG + Uniform(0.0, 0.12) * Vector3d(Uniform(-1, 1), Uniform(-1, 1), Uniform(-1, 1)).normalized();

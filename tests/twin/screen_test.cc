@@ -174,9 +174,10 @@ TEST_F(ScreenTest, IsDeterministic) {
   EXPECT_EQ(a.link, b.link);
 }
 
-// Issue 16, at library level: with the Stretch at lift 0.6, arm 0.1 the left finger's box spans
-// x in [-0.011, 0.009] at y = -0.484, z = 0.7894. Scene A holds an obstacle 1 cm from it; scene B
-// adds another 2.5 cm away. Both must fail at step 0 on the near one: before the fix, B's second
+// Issue 16, at library level: with the Stretch at lift 0.6, arm 0.1 the left finger's box (open,
+// turned 0.19 rad outwards) has its outer face's centre at (0.01164, -0.40081, 0.73515), normal
+// (0.9816, 0.1909, 0). Scene A holds an obstacle 1 cm out along the normal; scene B adds another
+// 2.5 cm beyond it, in the next voxel. Both must fail at step 0 on the near one: before the fix, B's second
 // point overwrote the first in the lookup grid and B passed step 0.
 TEST_F(ScreenTest, AnObstacleNextToAnotherStillStopsTheFinger) {
   Eigen::VectorXd q = robot_.ZeroPositions();
@@ -184,10 +185,10 @@ TEST_F(ScreenTest, AnObstacleNextToAnotherStillStopsTheFinger) {
   q[Q("joint_arm")] = 0.1;
   Psi psi;
   psi.v = {0.3, -0.75, 1.0, 0.3, -0.70, 1.0, 0.3, -0.65, 1.0, 0, 0, 0, 1};
-  const std::vector<Eigen::Vector3f> a = {{-0.283f, -1.084f, 1.089f}, {0.019f, -0.484f, 0.7894f}};
+  const std::vector<Eigen::Vector3f> a = {{-0.283f, -1.084f, 1.089f}, {0.02148f, -0.39893f, 0.73515f}};
   const std::vector<Eigen::Vector3f> b = [&a] {
     std::vector<Eigen::Vector3f> out(a);
-    out.emplace_back(0.034f, -0.484f, 0.7894f);
+    out.emplace_back(0.04602f, -0.39416f, 0.73515f);
     return out;
   }();
   const Trajectory t = MakeTrajectory(robot_, ik_, q, psi);
@@ -200,9 +201,9 @@ TEST_F(ScreenTest, AnObstacleNextToAnotherStillStopsTheFinger) {
     EXPECT_EQ(v.link, "link_gripper_finger_left");
     ASSERT_TRUE(v.obstacle_B);
     // The point itself (the box of the one point in its voxel), 1 cm from the finger.
-    EXPECT_NEAR(v.obstacle_B->x(), 0.019, 1e-6);
-    EXPECT_NEAR(v.obstacle_B->y(), -0.484, 1e-6);
-    EXPECT_NEAR(v.obstacle_B->z(), 0.7894, 1e-6);
+    EXPECT_NEAR(v.obstacle_B->x(), 0.02148, 1e-6);
+    EXPECT_NEAR(v.obstacle_B->y(), -0.39893, 1e-6);
+    EXPECT_NEAR(v.obstacle_B->z(), 0.73515, 1e-6);
     EXPECT_NEAR(*v.distance_m, 0.01, 1e-4);
   }
 }

@@ -17,6 +17,8 @@
 #include "whirl/calibration/camera_model.h"
 #include "whirl/common/pose.h"
 
+struct image_u8;  // apriltag's grey image (apriltag/common/image_types.h)
+
 namespace whirl::calibration {
 
 enum class TagFamily { kTag36h11, kTagStandard41h12 };
@@ -32,6 +34,10 @@ struct TagDetectorOptions {
   /// apriltag quad_decimate: quads are found on a half-resolution image, edges are then refined
   /// at full resolution. 2 is 4x faster than 1 at the same corner accuracy (bench_tag_detection).
   double decimate = 2.0;
+  /// When a decimated search finds no tag, search the image again at full resolution: a tag
+  /// under about 24 px a side (5 cm at 1.3 m with a D415) is often lost on the half-resolution
+  /// image. Costs a second search only on frames without a tag.
+  bool retry_full_resolution = true;
   /// apriltag quad_sigma (px): Gaussian blur before segmentation; 0 = none.
   double blur_sigma_px = 0.0;
   bool refine_edges = true;
@@ -69,6 +75,8 @@ class TagDetector {
   const TagDetectorOptions& options() const { return options_; }
 
  private:
+  // One apriltag search with quads found at `decimate`.
+  std::vector<TagDetection> DetectAt(const ::image_u8* im, double decimate);
   struct Impl;
   TagDetectorOptions options_;
   std::unique_ptr<Impl> impl_;

@@ -62,9 +62,9 @@ struct CalibrationViewOptions {
   bool mount_prior = false;
   calibration::TagFamily family = calibration::TagFamily::kTag36h11;
   int tag_id = 0;
-  /// Edge of the black square (m); the gripper's top face is 7.4 cm wide.
+  /// Edge of the black square (m); the top of the gripper's camera mount is 5.8 x 4.9 cm.
   double tag_size_m = 0.05;
-  /// The link the tag is glued to (its nominal place: on the top face of the gripper body).
+  /// The link the tag is glued to (its nominal place: on top of the gripper's camera mount).
   std::string mount_link = "link_gripper";
   bool depth = true;
   /// Moves the camera (in B, m) after it is placed, e.g. to test `calibrate check`.

@@ -30,7 +30,7 @@ struct ScreenOptions {
   double clearance_m = 0.02;
   /// Smallest allowed distance between two robot links that are not adjacent (m).
   double self_clearance_m = 0.005;
-  double contact_radius_m = 0.10;
+  double contact_radius_m = 0.12;
   /// The gripper is every link below this joint's child.
   std::string gripper_root_joint = "joint_wrist_roll";
   /// Maximum speeds by joint name (docs/notation.md, "The Stretch's joints and speeds"); joints
