@@ -360,7 +360,11 @@ CalibrationViews RenderCalibrationViews(const Task& task, const twin::RobotModel
     view.colour_bgr = std::move(frame.colour_bgr);
     if (options.depth) view.depth_mm = std::move(frame.depth_mm);
     view.X_BM_true = X_BM;
-    view.X_BM = robot.ForwardKinematics(ReportedJoints(robot, q, options.joint_noise_m, joint_rng))[mount];
+    const Eigen::VectorXd q_reported = ReportedJoints(robot, q, options.joint_noise_m, joint_rng);
+    view.X_BM = robot.ForwardKinematics(q_reported)[mount];
+    for (const twin::Joint& joint : robot.joints()) {
+      if (joint.q_index >= 0) view.joints[joint.name] = q_reported[joint.q_index];
+    }
     view.corners_px = *px;
     views.frames.push_back(std::move(view));
   }
@@ -392,6 +396,7 @@ void WriteCalibrationViews(const CalibrationViews& views, const std::filesystem:
     const Vector3d t = view.X_BM.translation();
     const Eigen::Vector4d quat = QuaternionXyzw(view.X_BM);
     j["X_BM"] = {{"translation", {t.x(), t.y(), t.z()}}, {"quaternion_xyzw", {quat[0], quat[1], quat[2], quat[3]}}};
+    j["joints"] = view.joints;
     samples += j.dump() + "\n";
     truth_frames += PoseYaml("- X_BM_true", view.X_BM_true);
     char corners[256];

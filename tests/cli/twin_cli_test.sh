@@ -28,8 +28,10 @@ expect_text "$work/out" "(frame C)" "lift in C"
 expect_code 2 "empty depth image" -- "$whirl" lift --depth "$work/empty.png" --camera "$work/ds/camera.yaml" --out "$work/x.pcd"
 expect_text "$work/err" "empty.png" "empty depth named"
 
-# scene
-expect_code 0 "scene" -- "$whirl" scene --cloud "$work/cloud.pcd" --joints "$work/joints.yaml" --out "$work/scene.pcd"
+# scene, the robot's own points removed at the posture frame 000 was taken in (samples.jsonl's
+# joints), and dry-runs from joints.yaml
+python3 -c 'import json, sys; j = json.loads(open(sys.argv[1]).readline())["joints"]; print("\n".join("%s: %r" % kv for kv in j.items()))' "$work/ds/samples.jsonl" > "$work/frame0.yaml" || fail "no joints in samples.jsonl"
+expect_code 0 "scene" -- "$whirl" scene --cloud "$work/cloud.pcd" --joints "$work/frame0.yaml" --out "$work/scene.pcd"
 expect_text "$work/out" "obstacle voxels of 20 mm" "scene report"
 printf 'ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n' > "$work/none.ply"
 expect_code 2 "scene without points" -- "$whirl" scene --cloud "$work/none.ply" --out "$work/x.pcd"
@@ -67,11 +69,11 @@ echo '{"psi": [0.3, -0.75, 1.0, 0.3, -0.70, 1.0, 0.3, -0.65, 1.0, 0, 0, 0, 1]}' 
 for s in A B; do
   expect_code 2 "dry-run issue 16 scene $s" -- "$whirl" dry-run --scene "$work/$s.ply" --start "$work/start16.yaml" --samples "$work/s16.jsonl" --out "$work/v16$s.jsonl"
   expect_text "$work/err" 'the start posture fails the screen: scene_collision at link_gripper_finger_left' "scene $s: the 1 cm obstacle at the start"
-  expect_text "$work/err" 'link_gripper_finger_left is 10 mm from what the camera saw at [0.021, -0.399, 0.735]' "scene $s: the distance and the point"
+  expect_text "$work/err" 'link_gripper_finger_left is 10 mm from what the camera saw at [0.0215, -0.399, 0.735]' "scene $s: the distance and the point"
 done
 # A scene file keeps its voxel edge: made at 5 cm, dry-run screens 5 cm cubes, and a config that
 # asks for another edge is refused by name.
-expect_code 0 "scene at 5 cm" -- "$whirl" scene --cloud "$work/cloud.pcd" --joints "$work/joints.yaml" --resolution 0.05 --out "$work/scene5.pcd"
+expect_code 0 "scene at 5 cm" -- "$whirl" scene --cloud "$work/cloud.pcd" --joints "$work/frame0.yaml" --resolution 0.05 --out "$work/scene5.pcd"
 expect_code 0 "dry-run a 5 cm scene" -- "$whirl" dry-run --scene "$work/scene5.pcd" --start "$work/joints.yaml" --prior "$work/prior.yaml" --count 30 --sigma 1 --out "$work/v5.jsonl"
 expect_text "$work/v5.jsonl" "in a 50 mm voxel" "the file's 5 cm voxels are screened"
 printf 'scene:\n  resolution_m: 0.02\n' > "$work/res2.yaml"

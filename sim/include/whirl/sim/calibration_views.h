@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -77,6 +78,8 @@ struct CalibrationView {
   cv::Mat colour_bgr;  // CV_8UC3
   cv::Mat depth_mm;    // CV_16UC1, 0 = no depth; empty without depth
   Pose X_BM;           // as the robot reports it (with joint noise)
+  /// The joints the robot reports (joint name -> m or rad), from which X_BM is computed.
+  std::map<std::string, double> joints;
   Pose X_BM_true;
   /// The tag's corners, true projection (OpenCV pixel convention, TagCornersInT order).
   std::array<Eigen::Vector2d, 4> corners_px;
