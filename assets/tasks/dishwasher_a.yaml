@@ -11,10 +11,12 @@ success:
   joint_displacement_min: 0.6   # rad
 # The robot base B in W, turned -0.9 rad from facing along the counter so that its drive takes part
 # of the pull (docs/kitchens-and-tasks.md, "Placing the robot"): the handle (closed) at
-# (0.458, -0.789, 0.777) m in B, the gripper turned 0.90 rad to face it; the arm reads 0.45 m there
+# (0.451, -0.752, 0.777) m in B, the gripper turned 0.90 rad to face it; the arm reads 0.45 m there
 # and 0.11 m at 1.0 rad open.
+# Placed for the model of the official SE3 description (2026-12-22): 3.7 cm nearer the handle
+# than with the model before, whose grasp centre sat further out, the camera where it stood.
 X_WB:
-  translation: [0.784, 0.885, 0.0]
+  translation: [0.7597, 0.8566, 0.0]
   quaternion_xyzw: [0.000000, 0.000000, -0.434966, 0.900447]
 # The D415 on its tripod, 1.48 m from the handle and 1.20 m up, on the far side of the handle
 # from the robot (the mirror image, about the handle's vertical plane, of where it stood when the
@@ -24,12 +26,12 @@ X_WB:
 # >= 80 px inside every edge from closed to 1.3 rad open (a person's widest opening), the robot
 # at its start posture (grasp centre, lift carriage, base) >= 77 px.
 X_BC:
-  translation: [-0.931, -1.092, 1.200]
+  translation: [-0.9382, -1.0553, 1.200]
   quaternion_xyzw: [0.751254, -0.399341, 0.246652, -0.464011]
 camera: cameras/d415.yaml
 start_posture:                 # the grasp centre at the handle's height, arm retracted
   joint_lift: 0.644
-  joint_arm: 0.09
+  joint_arm: 0.05
   joint_wrist_yaw: 0.0
   joint_wrist_pitch: 0.0
   joint_wrist_roll: 0.0

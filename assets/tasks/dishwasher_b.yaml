@@ -11,10 +11,12 @@ success:
   joint_displacement_min: 0.6   # rad
 # The robot base B in W, turned -0.9 rad from facing along the counter so that its drive takes part
 # of the pull (docs/kitchens-and-tasks.md, "Placing the robot"): the handle (closed) at
-# (0.475, -0.789, 0.817) m in B, the gripper turned 0.90 rad to face it; the arm reads 0.45 m there
+# (0.468, -0.752, 0.817) m in B, the gripper turned 0.90 rad to face it; the arm reads 0.45 m there
 # and 0.09 m at 1.0 rad open.
+# Placed for the model of the official SE3 description (2026-12-22): 3.7 cm nearer the handle
+# than with the model before, whose grasp centre sat further out, the camera where it stood.
 X_WB:
-  translation: [0.523, 0.903, 0.0]
+  translation: [0.4987, 0.8746, 0.0]
   quaternion_xyzw: [0.000000, 0.000000, -0.434966, 0.900447]
 # The D415 on its tripod, 1.48 m from the handle and 1.10 m up, 54 deg round from straight out of the
 # counter towards the side away from the robot, looking at the handle and the robot, the image level
@@ -25,12 +27,12 @@ X_WB:
 # from closed to 1.3 rad open (a person's widest opening), the robot at its start posture (grasp
 # centre, lift carriage, base) >= 50 px.
 X_BC:
-  translation: [-0.9212, -1.1898, 1.1000]
+  translation: [-0.9284, -1.1531, 1.100]
   quaternion_xyzw: [0.733940, -0.383472, 0.259609, -0.496875]
 camera: cameras/d415.yaml
 start_posture:                 # the grasp centre at the handle's height, arm retracted
   joint_lift: 0.684
-  joint_arm: 0.09
+  joint_arm: 0.05
   joint_wrist_yaw: 0.0
   joint_wrist_pitch: 0.0
   joint_wrist_roll: 0.0

@@ -11,10 +11,12 @@ success:
   joint_displacement_min: 0.6   # rad
 # The robot base B in W, turned -0.9 rad from facing along the counter so that its drive takes part
 # of the pull (docs/kitchens-and-tasks.md, "Placing the robot"): the handle (closed) at
-# (0.429, -0.800, 0.757) m in B, the gripper turned 0.85 rad to face it; the arm reads 0.45 m there
+# (0.422, -0.763, 0.757) m in B, the gripper turned 0.85 rad to face it; the arm reads 0.45 m there
 # and 0.10 m at 1.0 rad open.
+# Placed for the model of the official SE3 description (2026-12-22): 3.7 cm nearer the handle
+# than with the model before, whose grasp centre sat further out, the camera where it stood.
 X_WB:
-  translation: [0.943, 0.885, 0.0]
+  translation: [0.9197, 0.8554, 0.0]
   quaternion_xyzw: [0.000000, 0.000000, -0.412321, 0.911039]
 # The D415 on its tripod, 1.49 m from the handle and 1.10 m up, on the far side of the handle
 # from the robot (the mirror image, about the handle's vertical plane, of where it stood when the
@@ -24,7 +26,7 @@ X_WB:
 # >= 83 px inside every edge from closed to 1.3 rad open (a person's widest opening), the robot
 # at its start posture (grasp centre, lift carriage, base) >= 65 px.
 X_BC:
-  translation: [-1.005, -0.984, 1.100]
+  translation: [-1.0119, -0.9470, 1.100]
   quaternion_xyzw: [0.721005, -0.428011, 0.278172, -0.468594]
 camera:                       # a second D415, its intrinsics written inline
   width: 640
@@ -37,7 +39,7 @@ camera:                       # a second D415, its intrinsics written inline
   distortion: [0.11, -0.24, -0.0004, 0.0006, 0.1]
 start_posture:                 # the grasp centre at the handle's height, arm retracted
   joint_lift: 0.624
-  joint_arm: 0.09
+  joint_arm: 0.05
   joint_wrist_yaw: 0.0
   joint_wrist_pitch: 0.0
   joint_wrist_roll: 0.0
