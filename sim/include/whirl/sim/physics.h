@@ -69,7 +69,7 @@ struct GraspOptions {
   /// The offset d from the bar's centre line (or a knob's centre) to the grasp centre: along the
   /// closing axis |d| at most `aperture_half_m` (the bar between the open fingers' inner faces),
   /// perpendicular to it at most `pad_reach_m` (pad radius + half the bar's thickness).
-  double aperture_half_m = 0.033;
+  double aperture_half_m = 0.038;
   double pad_reach_m = 0.017;
   /// The grasp holds up to this force (N); above it the pads slip. Slip accumulates as the
   /// distance between the grasp centre and the point of the handle it took; beyond
