@@ -87,11 +87,13 @@ void BM_ApriltagRaw(benchmark::State& state) {
 }
 BENCHMARK(BM_ApriltagRaw)->ArgName("decimate")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
-/// whirl's detector and the per-detection pose (IPPE + LM, ambiguity check), as ObserveFrame runs.
+/// whirl's detector and the per-detection pose (IPPE + LM, ambiguity check), as ObserveFrame runs;
+/// the second argument 0 turns off the full-resolution retry on frames without a tag.
 void BM_WhirlDetectAndPose(benchmark::State& state) {
   const Frames& frames = BenchmarkFrames();
   TagDetectorOptions options;
   options.decimate = static_cast<double>(state.range(0));
+  options.retry_full_resolution = state.range(1) != 0;
   options.threads = 1;
   TagDetector detector(options);
   size_t i = 0;
@@ -108,9 +110,10 @@ void BM_WhirlDetectAndPose(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(detections), benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_WhirlDetectAndPose)
-    ->ArgName("decimate")
-    ->Arg(1)
-    ->Arg(2)
+    ->ArgNames({"decimate", "retry"})
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Args({2, 0})
     ->Unit(benchmark::kMillisecond);
 
 /// The pose step alone, on detections found once outside the timed loop.
