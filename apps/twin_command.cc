@@ -68,10 +68,15 @@ Eigen::VectorXd StartPosture(const RobotModel& robot, const std::string& joints_
   return robot.PositionsFromMap(twin::LoadJointsYaml(joints_yaml), zero, joints_yaml);
 }
 
-// dry-run's start: --start, else the Stretch's stow for the Stretch's model, else every joint at 0.
-std::string DryRunStartFile(const std::string& start, const std::string& urdf) {
-  if (!start.empty() || !urdf.empty()) return start;
-  return DefaultStretchStow();
+// dry-run's start: --start, else the Stretch's stow for the Stretch's model, else every joint at 0;
+// `file` is empty for the last, `origin` says which it is.
+struct DryRunStart {
+  std::string file, origin;
+};
+DryRunStart ChooseDryRunStart(const std::string& start, const std::string& urdf) {
+  if (!start.empty()) return {start, "--start " + start};
+  if (urdf.empty()) return {DefaultStretchStow(), "without --start: the Stretch's stow, " + DefaultStretchStow()};
+  return {"", "without --start every joint is at 0 within its limits"};
 }
 
 void PrintTree(const RobotModel& robot, int link, int depth) {
@@ -127,8 +132,8 @@ struct DryRunArgs {
 void RunDryRun(const DryRunArgs& a, bool clearance_given, bool contact_given) {
   if (a.samples.empty() && a.prior.empty()) throw std::invalid_argument("dry-run: give --samples or --prior");
   const RobotModel robot = LoadRobot(a.urdf, {});
-  const std::string start_file = DryRunStartFile(a.start, a.urdf);
-  const Eigen::VectorXd q0 = StartPosture(robot, start_file);
+  const DryRunStart start = ChooseDryRunStart(a.start, a.urdf);
+  const Eigen::VectorXd q0 = StartPosture(robot, start.file);
   const PointCloud cloud = calibration::LoadPointCloud(a.scene_path);
   twin::DryRunConfig cfg = a.config.empty() ? twin::DryRunConfig{} : twin::LoadDryRunConfigYaml(a.config);
   if (a.config.empty() || clearance_given) cfg.screen.clearance_m = a.clearance;
@@ -141,13 +146,11 @@ void RunDryRun(const DryRunArgs& a, bool clearance_given, bool contact_given) {
                          : twin::ResidualsAround(prior::LoadPriorPsi(a.prior),
                                                  ParseList(a.sigma, "--sigma"), a.count, a.seed);
   // A start that fails the screen would reject every sample at step 0: say so once.
-  if (const twin::Verdict start = twin::SafetyFilter(screen).CheckStart(q0); !start.ok) {
-    throw std::invalid_argument(twin::StartPostureMessage(start) +
-                                (!a.start.empty()  ? " (--start " + a.start + ")"
-                                 : a.urdf.empty()  ? " (without --start: the Stretch's stow, " + start_file + "; give --start joints.yaml)"
-                                                   : " (without --start every joint is at 0 within its limits; give --start joints.yaml)"));
+  if (const twin::Verdict verdict = twin::SafetyFilter(screen).CheckStart(q0); !verdict.ok) {
+    throw std::invalid_argument(twin::StartPostureMessage(verdict) + " (" + start.origin +
+                                (a.start.empty() ? "; give --start joints.yaml)" : ")"));
   }
-  std::printf("start posture: %s\n", start_file.empty() ? "every joint at 0 within its limits" : start_file.c_str());
+  std::printf("start posture: %s\n", start.file.empty() ? "every joint at 0 within its limits" : start.file.c_str());
   std::vector<twin::Trajectory> trajectories;
   std::vector<twin::Verdict> verdicts;
   Progress progress("screening", static_cast<int>(psis.size()));

@@ -17,7 +17,6 @@
 
 namespace whirl::link {
 
-
 /// The robot's description from the model: each joint with positions (its URDF limits, null
 /// when unbounded, and its URDF maximum speed) and the gripper. Throws std::invalid_argument
 /// naming a joint without a finite maximum speed.
