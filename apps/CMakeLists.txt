@@ -3,6 +3,9 @@ add_executable(whirl
   calibrate_command.cc
   demo_command.cc
   link_command.cc
+  live_command.cc
+  live_results.cc
+  live_train_command.cc
   plot.cc
   study_command.cc
   train_command.cc
@@ -13,5 +16,5 @@ add_executable(whirl
   twin_pictures.cc
 )
 target_compile_definitions(whirl PRIVATE WHIRL_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-target_link_libraries(whirl PRIVATE whirl::calibration whirl::twin whirl::learner whirl::link whirl::sim yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(whirl PRIVATE whirl::calibration whirl::twin whirl::learner whirl::link whirl::live whirl::sim yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json
                                     opencv_core opencv_imgproc opencv_imgcodecs)

@@ -11,8 +11,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.h"
+#include "live_commands.h"
 #include "plot.h"
 #include "progress.h"
+#include "whirl/calibration/calibration_check.h"
 #include "whirl/calibration/camera_to_base.h"
 #include "whirl/calibration/dataset.h"
 #include "whirl/calibration/tag_detector.h"
@@ -203,54 +205,12 @@ int RunCheck(const fs::path& calibration_path, const fs::path& dataset_dir, doub
   const CalibrationDataset ds = LoadCalibrationDataset(dataset_dir);
   TagDetector detector(WithFamily(detector_options, ds.tag.family));
   std::vector<FrameReport> rejected;
-  std::vector<FrameObservation> obs = ExtractObservations(ds, detector, &rejected);
-  SolverOptions options;
-  options.initial_X_BC = cal.X_BC;
-  options.initial_X_MT = cal.X_MT;
-  options.fix_X_MT = true;
-  options.min_frames = 3;
-  // The stored intrinsics are the calibrated ones.
-  const CalibrationResult now = SolveCameraToBase(cal.camera, ds.tag, obs, rejected, options);
-  // RMS with the stored calibration, on the frames the re-estimate kept.
-  const auto corners_T = TagCornersInT(ds.tag.size_m);
-  double sum = 0;
-  int count = 0;
-  for (const auto& o : obs) {
-    for (int k = 0; k < 4; ++k) {
-      const auto uv = cal.camera.Project(cal.X_BC.inverse() * o.X_BM * cal.X_MT * corners_T[k]);
-      if (uv) {
-        sum += (*uv - o.corners_px[k]).squaredNorm();
-        ++count;
-      }
-    }
-  }
-  const double rms_stored = count ? std::sqrt(sum / count) : NAN;
-  const Eigen::Vector3d dt = now.X_BC.translation() - cal.X_BC.translation();
-  const double dr = RotationAngleBetween(now.X_BC.linear(), cal.X_BC.linear());
-  std::printf("Check of %s on %s: %d frames used, %d rejected\n", calibration_path.string().c_str(),
-              dataset_dir.string().c_str(), now.frames_used, now.frames_rejected);
-  std::printf("RMS reprojection with the stored calibration %.3f px (at calibration %.3f px); "
-              "re-estimated %.3f px\n",
-              rms_stored, cal.rms_reprojection_px, now.rms_reprojection_px);
-  std::printf("camera moved by [%.2f, %.2f, %.2f] mm (|%.2f| mm, 1σ of this estimate %.2f mm) and "
-              "%.3f deg (limits %.1f mm, %.2f deg)\n",
-              dt.x() * 1e3, dt.y() * 1e3, dt.z() * 1e3, dt.norm() * 1e3,
-              now.stddev_translation_m.norm() * 1e3, dr * kDeg, max_mm, max_deg);
-  const double sigma_mm = now.stddev_translation_m.norm() * 1e3;
-  const double sigma_deg = now.stddev_rotation_rad.norm() * kDeg;
-  if (dt.norm() * 1e3 > max_mm || dr * kDeg > max_deg) {
-    std::printf("FAILED: the camera has moved since %s; calibrate again (whirl calibrate solve)\n",
-                calibration_path.string().c_str());
-    return 1;
-  }
-  if (2.0 * sigma_mm > max_mm || 2.0 * sigma_deg > max_deg) {
-    std::printf("INCONCLUSIVE: these frames measure the camera to %.1f mm / %.2f deg (2σ), not "
-                "finer than the limits; record more poses spread over the workspace\n",
-                2.0 * sigma_mm, 2.0 * sigma_deg);
-    return 1;
-  }
-  std::printf("OK: the calibration still holds\n");
-  return 0;
+  const std::vector<FrameObservation> obs = ExtractObservations(ds, detector, &rejected);
+  const CheckLimits limits{max_mm / 1e3, max_deg / kDeg};
+  const CalibrationCheck check = CheckCalibration(cal, ds.tag, obs, rejected, limits);
+  std::printf("Check of %s on %s: %s", calibration_path.string().c_str(), dataset_dir.string().c_str(),
+              DescribeCheck(check, cal, limits, calibration_path.string()).c_str());
+  return check.verdict == CheckVerdict::kHolds ? 0 : 1;
 }
 
 void RunDetect(const fs::path& camera_path, const std::string& family, double tag_size,
@@ -352,18 +312,32 @@ void AddCalibrateCheck(CLI::App& cal, int* exit_code) {
   auto max_mm = std::make_shared<double>(5.0);
   auto max_deg = std::make_shared<double>(0.3);
   auto detector = std::make_shared<TagDetectorOptions>();
+  auto link = std::make_shared<LinkArgs>();
+  auto tag = std::make_shared<std::string>();
+  auto poses = std::make_shared<int>(6);
   cmd->add_option("--calibration", *calibration, "calibration.yaml from `calibrate solve`")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--dataset", *dataset, "New frames (a dataset folder)")
-      ->required()
-      ->check(CLI::ExistingDirectory);
+  CLI::Option* ds = cmd->add_option("--dataset", *dataset, "New frames (a dataset folder)")->check(CLI::ExistingDirectory);
+  AddLinkArgs(cmd, *link, false);
+  cmd->get_option("--connect")->description("Or: new frames live, from the robot at tcp://HOST:PORT")->excludes(ds);
+  cmd->add_option("--tag", *tag, "With --connect: tag.yaml of the tag on the robot (default: the shipped card)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--poses", *poses, "With --connect: poses around where the robot is")->capture_default_str();
   cmd->add_option("--max-translation-mm", *max_mm, "Largest tolerated camera shift")
       ->capture_default_str();
   cmd->add_option("--max-rotation-deg", *max_deg, "Largest tolerated camera rotation")
       ->capture_default_str();
   AddDetectorOptions(cmd, *detector);
-  cmd->callback([=] { *exit_code = RunCheck(*calibration, *dataset, *max_mm, *max_deg, *detector); });
+  cmd->callback([=] {
+    if (!link->connect.empty()) {
+      *exit_code = RunCalibrateCheckLive(*link, *calibration, *tag, *poses, *max_mm, *max_deg);
+    } else if (!dataset->empty()) {
+      *exit_code = RunCheck(*calibration, *dataset, *max_mm, *max_deg, *detector);
+    } else {
+      throw std::invalid_argument("calibrate check needs --dataset DIR or --connect tcp://HOST:PORT");
+    }
+  });
 }
 
 void AddCalibrateDetect(CLI::App& cal, int* exit_code) {
@@ -458,6 +432,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
   cal->require_subcommand(1);
   AddCalibrateSolve(*cal, exit_code);
   AddCalibrateCheck(*cal, exit_code);
+  AddCalibrateCapture(*cal, exit_code);
   AddCalibrateDetect(*cal, exit_code);
   AddCalibrateSynth(*cal, exit_code);
 }

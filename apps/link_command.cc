@@ -38,7 +38,8 @@ void LogLine(const std::string& line) {
   std::fflush(stdout);
 }
 
-// A person at the simulated robot, on the server's stdin: runstop, release, home, quit.
+// A person at the simulated robot, on the server's stdin: runstop, release, home, reset (the
+// kitchen), demonstrate (the task, in front of the camera), quit.
 void ReadConsole(sim::ServedStretch* robot) {
   std::string line;
   while (std::getline(std::cin, line)) {
@@ -51,10 +52,16 @@ void ReadConsole(sim::ServedStretch* robot) {
     } else if (line == "home") {
       robot->Home();
       LogLine("homed (console)");
+    } else if (line == "reset") {
+      robot->ResetKitchen();
+      LogLine("kitchen reset to the task's start (console)");
+    } else if (line == "demonstrate") {
+      robot->Demonstrate();
+      LogLine("the simulated person demonstrates the task (console)");
     } else if (line == "quit") {
       g_quit = true;
     } else if (!line.empty()) {
-      LogLine("console: unknown command '" + line + "' (runstop, release, home, quit)");
+      LogLine("console: unknown command '" + line + "' (runstop, release, home, reset, demonstrate, quit)");
     }
   }
 }
@@ -66,6 +73,8 @@ struct ServeOptions {
   std::string keys;
   double time_scale = 1.0;
   bool unhomed = false;
+  bool manual_resets = false;
+  bool tag_card = false;
 };
 
 void Serve(const ServeOptions& o) {
@@ -74,6 +83,8 @@ void Serve(const ServeOptions& o) {
   sim::ServedStretchOptions so;
   so.time_scale = o.time_scale;
   so.homed = !o.unhomed;
+  so.manual_resets = o.manual_resets;
+  if (o.tag_card) so.robot.tag_card = sim::TagCard{};
   sim::ServedStretch backend(task, robot, so);
   link::ServerOptions lo;
   lo.bind = o.bind;
@@ -91,7 +102,9 @@ void Serve(const ServeOptions& o) {
   std::thread(ReadConsole, &backend).detach();
   LogLine("whirl sim serve: the simulated Stretch in " + task.name + " on " + server.command_endpoint() +
           " (state on port " + std::to_string(server.state_port()) + ", time scale " + std::to_string(o.time_scale) +
-          (o.unhomed ? ", not homed" : "") + "); stdin: runstop, release, home, quit; SIGUSR1: runstop");
+          (o.unhomed ? ", not homed" : "") + (o.manual_resets ? ", manual resets" : "") +
+          (o.tag_card ? ", the tag card on the gripper" : "") +
+          "); stdin: runstop, release, home, reset, demonstrate, quit; SIGUSR1: runstop");
   server.Run(g_quit);
   g_robot = nullptr;
   LogLine("whirl sim serve: stopped");
@@ -110,6 +123,10 @@ void AddSimServeCommand(CLI::App& sim, int* exit_code) {
   cmd->add_option("--time-scale", o->time_scale, "Play episodes this many times faster than real time")
       ->capture_default_str();
   cmd->add_flag("--unhomed", o->unhomed, "Start not homed (type `home` on stdin to home)");
+  cmd->add_flag("--manual-resets", o->manual_resets,
+                "As in a real kitchen: the robot stays where it stopped and the kitchen as it was left "
+                "until `reset` on stdin (default: both back at the task's start before every episode)");
+  cmd->add_flag("--tag-card", o->tag_card, "The calibration tag on a card on the gripper's camera mount");
   cmd->callback([=] {
     if (!(o->time_scale > 0)) throw std::invalid_argument("--time-scale must be > 0");
     if (o->state_port < 0 || o->state_port > 65535) throw std::invalid_argument("--state-port must be in 0..65535");

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
+#include "live_commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   whirl::apps::AddStudyCommand(app, &exit_code);
   whirl::apps::AddTrainCommand(app, &exit_code);
   whirl::apps::AddLinkCommands(app, &exit_code);
+  whirl::apps::AddRecordCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -25,6 +25,7 @@
 #include "whirl/sim/human_demo.h"
 #include "whirl/sim/kitchen_view.h"
 #include "whirl/sim/physics.h"
+#include "whirl/sim/recording_detector.h"
 #include "whirl/sim/task.h"
 #include "whirl/twin/config.h"
 #include "whirl/twin/screen.h"
@@ -153,6 +154,28 @@ void AddSimHumanCommand(CLI::App& sim, int* exit_code) {
   });
 }
 
+void AddSimDetectCommand(CLI::App& sim, int* exit_code) {
+  CLI::App* cmd = sim.add_subcommand(
+      "detect", "The simulated hand detector on a recording made against `whirl sim serve` (whirl record): detections.jsonl");
+  auto task = std::make_shared<std::string>();
+  auto recording = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  cmd->add_option("--task", *task, "Task YAML the server stood in")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--recording", *recording, "Folder `whirl record` wrote")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--out", *out, "detections.jsonl to write (default: in the recording)");
+  cmd->callback([=] {
+    const sim::Task t = sim::LoadTaskYaml(*task);
+    const fs::path dir(*recording);
+    const fs::path file = out->empty() ? dir / "detections.jsonl" : fs::path(*out);
+    const prior::Detections d = sim::DetectRecording(t, dir);
+    prior::SaveDetectionsJsonl(d, file);
+    int with_hands = 0;
+    for (const prior::DetectionFrame& f : d.frames) with_hands += !f.hands.empty();
+    std::printf("wrote %s: %zu frames, %d with a hand detected\n", file.c_str(), d.frames.size(), with_hands);
+    *exit_code = 0;
+  });
+}
+
 void AddSimRunCommand(CLI::App& sim, int* exit_code) {
   CLI::App* cmd = sim.add_subcommand(
       "run", "Run one episode of a Ψ in the simulated kitchen: screened in the twin, executed in the physics, recorded");
@@ -256,6 +279,7 @@ void AddSimCommands(CLI::App& app, int* exit_code) {
   sim->require_subcommand(1);
   AddSimCalibrationCommand(*sim, exit_code);
   AddSimHumanCommand(*sim, exit_code);
+  AddSimDetectCommand(*sim, exit_code);
   AddSimRunCommand(*sim, exit_code);
   AddSimPriorStudyCommand(*sim, exit_code);
   AddSimServeCommand(*sim, exit_code);

@@ -15,6 +15,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "commands.h"
+#include "live_train.h"
 #include "plot.h"
 #include "progress.h"
 #include "whirl/common/file_io.h"
@@ -191,30 +192,32 @@ struct TrainOptions {
   std::string resume;
 };
 
-void RunTrain(const TrainOptions& o) {
+int RunTrain(const TrainOptions& o) {
   const auto start = std::chrono::steady_clock::now();
-  fs::path dir;
-  Experiment e;
+  fs::path dir, file;
   if (!o.resume.empty()) {
     if (!o.config.empty() || !o.out.empty()) {
       throw std::invalid_argument("--resume DIR takes neither --config nor --out: DIR holds both");
     }
     dir = o.resume;
-    if (!fs::exists(dir / "exp.yaml")) {
+    file = dir / "exp.yaml";
+    if (!fs::exists(file)) {
       throw std::invalid_argument(dir.string() + ": no exp.yaml: not a folder `whirl train` started");
     }
-    e = LoadExperimentYaml(dir / "exp.yaml");
   } else {
     if (o.config.empty() || o.out.empty()) {
       throw std::invalid_argument("whirl train needs --config exp.yaml and --out DIR, or --resume DIR");
     }
     dir = o.out;
+    file = o.config;
     if (fs::exists(dir / "experiment" / "record.jsonl") || fs::exists(dir / "exp.yaml")) {
       throw std::invalid_argument(dir.string() + ": holds an experiment already; continue it with --resume " +
                                   dir.string() + ", or choose another --out");
     }
-    e = LoadExperimentYaml(o.config);
   }
+  // A real kitchen's experiment (a `kitchen:` section): its inputs are files, its robot the link's.
+  if (IsLiveExperimentYaml(file)) return RunLiveTrain(file, dir, !o.resume.empty());
+  const Experiment e = LoadExperimentYaml(file);
   // The parameters before any work, so that a bad file stops it at once.
   learner::WhirlConfig config =
       e.whirl_config.empty() ? learner::WhirlConfig{} : learner::LoadWhirlConfigYaml(e.whirl_config);
@@ -269,6 +272,7 @@ void RunTrain(const TrainOptions& o) {
   }
   std::printf("wrote results.json, learning_curve.png and the experiment to %s (%.0f s)\n", dir.string().c_str(),
               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  return 0;
 }
 
 }  // namespace
@@ -280,10 +284,7 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "Folder for the experiment");
   cmd->add_option("--resume", o->resume, "Continue the experiment in this folder")->check(CLI::ExistingDirectory);
-  cmd->callback([=] {
-    RunTrain(*o);
-    *exit_code = 0;
-  });
+  cmd->callback([=] { *exit_code = RunTrain(*o); });
 }
 
 }  // namespace whirl::apps

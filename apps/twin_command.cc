@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.h"
+#include "live_commands.h"
 #include "progress.h"
 #include "twin_pictures.h"
 #include "whirl/calibration/camera_model.h"
@@ -266,28 +267,36 @@ void AddSceneCommand(CLI::App& app, int* exit_code) {
   auto joints = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto options = std::make_shared<twin::SceneOptions>();
-  cmd->add_option("--cloud", *cloud, "Point cloud in B (.pcd or .ply)")->required()->check(CLI::ExistingFile);
+  auto link = std::make_shared<LinkArgs>();
+  auto calib = std::make_shared<std::string>();
+  auto colour = std::make_shared<std::string>();
+  CLI::Option* c = cmd->add_option("--cloud", *cloud, "Point cloud in B (.pcd or .ply)")->check(CLI::ExistingFile);
+  AddLinkArgs(cmd, *link, false);
+  cmd->get_option("--connect")->description("Or: capture depth live at the robot's posture (tcp://HOST:PORT)")->excludes(c);
+  cmd->add_option("--calibration", *calib, "With --connect: calibration.yaml, to lift the depth into B")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--colour", *colour, "With --connect: also write the colour frame (PNG) here");
   cmd->add_option("--urdf", *urdf, "Robot model for the self-filter (default: the Stretch)")->check(CLI::ExistingFile);
   cmd->add_option("--joints", *joints, "The robot's joint state when the cloud was taken")->check(CLI::ExistingFile);
   cmd->add_option("--resolution", options->resolution_m, "Obstacle voxel edge (m)")->capture_default_str();
   cmd->add_option("--padding", options->self_filter_padding_m, "Self-filter padding (m)")->capture_default_str();
   cmd->add_option("--out", *out, "scene.pcd or scene.ply")->required();
   cmd->callback([=] {
+    if (!link->connect.empty()) {
+      if (calib->empty()) throw std::invalid_argument("scene --connect needs --calibration calibration.yaml");
+      if (!urdf->empty() || !joints->empty()) {
+        throw std::invalid_argument("scene --connect takes the joints from the robot: no --urdf or --joints");
+      }
+      RunSceneLive(*link, *calib, *options, *out, *colour);
+      *exit_code = 0;
+      return;
+    }
+    if (cloud->empty()) throw std::invalid_argument("scene needs --cloud FILE or --connect tcp://HOST:PORT");
     const PointCloud in = calibration::LoadPointCloud(*cloud);
     const RobotModel robot = LoadRobot(*urdf, {});
     const Eigen::VectorXd q = StartPosture(robot, *joints);
     const twin::Scene scene = twin::Scene::FromPoints(in.points, *options, &robot, &q);
-    PointCloud result;
-    result.frame = "B";
-    result.comments = {twin::SceneResolutionComment(scene.resolution_m())};
-    // Each obstacle as the two corners of the box of its points (one point when they coincide):
-    // voxelised again at the recorded resolution, they give back the same boxes.
-    for (const Eigen::AlignedBox3d& box : scene.obstacle_boxes()) {
-      result.points.push_back(box.min().cast<float>());
-      if (box.max() != box.min()) result.points.push_back(box.max().cast<float>());
-    }
-    result.width = static_cast<int>(result.points.size());
-    calibration::SavePointCloud(result, *out);
+    calibration::SavePointCloud(twin::SceneFileCloud(scene), *out);
     const auto& s = scene.stats();
     std::printf("%d points: %d on the robot, %d floor, %d cropped -> %d obstacle voxels of %.0f mm; wrote %s\n",
                 s.input_points, s.robot_points, s.floor_points, s.cropped_points, s.obstacle_voxels,

@@ -1,5 +1,6 @@
 add_library(whirl_calibration
   src/bundle_adjustment.cc
+  src/calibration_check.cc
   src/camera_model.cc
   src/camera_to_base.cc
   src/dataset.cc

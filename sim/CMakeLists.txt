@@ -17,6 +17,7 @@ add_library(whirl_sim
   src/physics_kitchen.cc
   src/prior_study.cc
   src/prior_trial.cc
+  src/recording_detector.cc
   src/rgbd_camera.cc
   src/served_stretch.cc
   src/setup.cc

@@ -5,7 +5,7 @@ include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 # The module rule (docs/architecture.md): the real-robot modules neither include nor link the
 # simulator. Each library's link libraries are written at generate time for the check to follow.
 set(module_links "")
-foreach(t whirl_common whirl_calibration whirl_twin whirl_link whirl_prior whirl_learner whirl_sim
+foreach(t whirl_common whirl_calibration whirl_twin whirl_link whirl_live whirl_prior whirl_learner whirl_sim
           whirl_bullet whirl_bullet_collision)
   if(TARGET ${t})
     get_target_property(type ${t} TYPE)

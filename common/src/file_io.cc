@@ -1,6 +1,7 @@
 #include "whirl/common/file_io.h"
 
 #include <fstream>
+#include <functional>
 #include <stdexcept>
 #include <system_error>
 
@@ -22,6 +23,34 @@ void WriteTextFileAtomically(const std::filesystem::path& path, const std::strin
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
     throw std::runtime_error(path.string() + ": cannot write (" + ec.message() + ")");
+  }
+}
+
+void WriteBinaryFileAtomically(const std::filesystem::path& path, const std::string& bytes) {
+  WriteTextFileAtomically(path, bytes);  // written in binary mode either way
+}
+
+void WriteFolderWhole(const std::filesystem::path& folder,
+                      const std::function<void(const std::filesystem::path&)>& write) {
+  namespace fs = std::filesystem;
+  if (fs::exists(folder)) {
+    throw std::invalid_argument(folder.string() + ": exists already; choose another folder (nothing is overwritten)");
+  }
+  const fs::path staging = folder.string() + ".partial";
+  std::error_code ec;
+  fs::remove_all(staging, ec);  // a staging folder an earlier crash left
+  fs::create_directories(staging, ec);
+  if (ec) throw std::runtime_error(staging.string() + ": cannot make the folder (" + ec.message() + ")");
+  try {
+    write(staging);
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    throw;
+  }
+  fs::rename(staging, folder, ec);
+  if (ec) {
+    throw std::runtime_error(folder.string() + ": cannot rename " + staging.string() + " to it (" + ec.message() +
+                             "); what was written is complete in " + staging.string());
   }
 }
 

@@ -261,7 +261,13 @@ void Whirl::ScreenAndExecuteOn(const WhirlTask& task, const std::vector<cv::Mat>
   r.cost = kNaN;
   r.change = kNaN;
   if (!screened) return;
-  const twin::RobotVideo executed = task.robot_io->Execute(*screened, DeriveSeed(seed, {2}));
+  twin::RobotVideo executed;
+  try {
+    executed = task.robot_io->Execute(*screened, DeriveSeed(seed, {2}));
+  } catch (const twin::SampleSkipped& e) {  // a person chose not to run it: replaced like a rejection
+    r.stop_reason = e.what();
+    return;
+  }
   if (executed.colour.empty()) {  // the robot refused the trajectory: a failed episode, its reason kept
     r.stopped = true;
     r.stop_reason = executed.stop_reason;

@@ -13,13 +13,20 @@ using nlohmann::json;
 
 namespace {
 
-// The robot's joints are the model's (and the gripper): the learner's twin screens for this robot.
+// The robot's joints are the model's (and the gripper), no more and no fewer: the learner's twin
+// screens for this robot, and a joint it does not model could move unscreened.
 void RequireModelJoints(const twin::RobotModel& model, const RobotDescription& robot, const std::string& where) {
   const RobotDescription expected = DescribeModel(model, json());
   for (const JointLimits& j : expected.joints) {
     if (robot.Find(j.name) == nullptr) {
       throw std::invalid_argument(where + ": the robot has no joint '" + j.name + "', which the twin's model (" +
                                   model.name() + ") moves");
+    }
+  }
+  for (const JointLimits& j : robot.joints) {
+    if (expected.Find(j.name) == nullptr) {
+      throw std::invalid_argument(where + ": the robot reports a joint '" + j.name + "' that the twin's model (" +
+                                  model.name() + ") lacks: the twin cannot screen its motion (robot model: --urdf)");
     }
   }
 }
@@ -33,7 +40,9 @@ bool Retryable(ErrorCode code) {
 LinkRobot::LinkRobot(const twin::RobotModel& model, const ClientOptions& options) : model_(model), client_(options) {
   client_.Connect();
   RequireModelJoints(model_, client_.robot(), "robot at " + options.connect);
-  camera_ = CameraFromInfoJson(client_.hello().value("camera", json()));
+  capture_camera_ = CameraFromInfoJson(client_.hello().value("camera", json()));
+  const json episode = client_.hello().value("episode_camera", json());
+  camera_ = episode.is_null() ? capture_camera_ : CameraFromInfoJson(episode);
 }
 
 std::string LinkRobot::name() const { return "stretch:" + client_.robot().name; }
@@ -61,6 +70,7 @@ std::optional<Eigen::VectorXd> LinkRobot::ReportedPositions() {
 
 twin::RobotVideo LinkRobot::Execute(const twin::ScreenedTrajectory& screened, std::uint64_t episode_seed) {
   last_success_.reset();
+  if (interrupted_) throw Interrupted("interrupted: the session was stopped before this episode");
   const twin::Trajectory& trajectory = screened.trajectory();
   const json fields = {{"trajectory", ToJson(ToWire(model_, trajectory))},
                        {"sim", SimFields(trajectory, episode_seed)}};
@@ -102,9 +112,15 @@ twin::RobotVideo LinkRobot::Execute(const twin::ScreenedTrajectory& screened, st
     const double left = limit_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     const auto s = client_.WaitForState(
         [&](const RobotState& st) {
+          if (interrupted_ && !stop_sent) return true;
           return st.episode_seq == seq && (!st.moving || static_cast<std::size_t>(st.frames) > have);
         },
         stop_sent ? 5.0 : std::max(0.0, left));
+    if (interrupted_ && !stop_sent) {
+      client_.Request(MessageType::kStop);
+      stop_sent = true;
+      continue;
+    }
     if (!s && !stop_sent) {
       client_.Request(MessageType::kStop);
       stop_sent = true;
@@ -112,6 +128,10 @@ twin::RobotVideo LinkRobot::Execute(const twin::ScreenedTrajectory& screened, st
     }
     if (Fetch(seq, /*partial=*/s && s->moving, &video)) break;
     if (!s) throw LinkLost("the robot still moves 5 s after `stop`");
+  }
+  if (interrupted_) {
+    throw Interrupted("interrupted: the robot was stopped " + std::to_string(video.t_s.empty() ? 0.0 : video.t_s.back()) +
+                      " s into the episode (" + video.stop_reason + ")");
   }
   return video;
 }

@@ -125,7 +125,9 @@ json ToJson(const RobotDescription& robot) {
     const auto bound = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
     joints.push_back({{"name", j.name}, {"lower", bound(j.lower)}, {"upper", bound(j.upper)}, {"max_speed", j.max_speed}});
   }
-  return {{"name", robot.name}, {"joints", joints}, {"camera", robot.camera}};
+  json j = {{"name", robot.name}, {"joints", joints}, {"camera", robot.camera}};
+  if (!robot.episode_camera.is_null()) j["episode_camera"] = robot.episode_camera;
+  return j;
 }
 
 RobotDescription RobotDescriptionFromJson(const json& j) {
@@ -146,6 +148,7 @@ RobotDescription RobotDescriptionFromJson(const json& j) {
     r.joints.push_back(std::move(l));
   }
   r.camera = j.value("camera", json());
+  r.episode_camera = j.value("episode_camera", json());
   return r;
 }
 

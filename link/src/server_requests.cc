@@ -129,6 +129,7 @@ void ServerState::Handle(const zmq::message_t& identity, const Request& request)
 json ServerState::Hello(const Request&) {
   json j = {{"robot", ToJson(description)},
             {"camera", description.camera},
+            {"episode_camera", description.episode_camera.is_null() ? description.camera : description.episode_camera},
             {"homed", backend.Homed()},
             {"runstopped", backend.Runstopped()},
             {"state_port", state_port},
@@ -233,9 +234,10 @@ void ServerState::Capture(const zmq::message_t& identity, const Request& request
   const CaptureRecord c = backend.Capture();
   std::vector<std::string> names;
   for (const JointLimits& j : description.joints) names.push_back(j.name);
-  Reply(identity, ReplyOk(request.header.seq, {{"joints", names}, {"q", c.q}, {"t", Now()},
-                                               {"frame_layout", "colour_png,depth_png"}}),
-        {&c.colour_png, &c.depth_png});
+  json reply = ReplyOk(request.header.seq, {{"joints", names}, {"q", c.q}, {"t", Now()},
+                                            {"frame_layout", "colour_png,depth_png"}});
+  for (auto it = c.extra.begin(); it != c.extra.end(); ++it) reply[it.key()] = it.value();
+  Reply(identity, reply, {&c.colour_png, &c.depth_png});
 }
 
 }  // namespace whirl::link::internal

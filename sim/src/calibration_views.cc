@@ -34,16 +34,6 @@ struct SetUp {
   double depth_scale = 1.0;
 };
 
-// On the top of the gripper's D405 camera mount (assets/stretch/stretch.urdf: that box's top at
-// z 0.0927 of link_gripper, centred at x 0.003, y -0.0747, 5.8 x 4.9 cm), on a card 0.5 mm above
-// it, facing +z of the link: x_T = x_M, y_T = -y_M, z_T = -z_M (into the tag).
-Pose NominalMount() {
-  Pose X_MT = Pose::Identity();
-  X_MT.linear() = Vector3d(1, -1, -1).asDiagonal();
-  X_MT.translation() = Vector3d(0.003, -0.0747, 0.0932);
-  return X_MT;
-}
-
 // Where a hand glues the tag: off the nominal place within the face (N(0, σ) along x_T and y_T,
 // N(0, σ_rad) about the face's normal), tilted a quarter of that by an uneven glue film and lifted
 // off the face by it (0-1 mm), never into the gripper.
@@ -103,7 +93,7 @@ SetUp MakeSetUp(const Task& task, const twin::RobotModel& robot, const Calibrati
   SetUp s;
   s.camera = task.camera;
   s.X_BC = task.X_BC;
-  s.X_MT_nominal = NominalMount();
+  s.X_MT_nominal = NominalTagMount();
   s.X_MT = s.X_MT_nominal;
   if (options.setup) {
     const CalibrationSetupDraw& d = *options.setup;
@@ -299,6 +289,22 @@ bool CalibrationViewOptions::IsValid(std::string* why) const {
     }
   }
   return true;
+}
+
+// On the top of the gripper's D405 camera mount (assets/stretch/stretch.urdf: that box's top at
+// z 0.0927 of link_gripper, centred at x 0.003, y -0.0747, 5.8 x 4.9 cm), on a card 0.5 mm above
+// it, facing +z of the link: x_T = x_M, y_T = -y_M, z_T = -z_M (into the tag).
+Pose NominalTagMount() {
+  Pose X_MT = Pose::Identity();
+  X_MT.linear() = Vector3d(1, -1, -1).asDiagonal();
+  X_MT.translation() = Vector3d(0.003, -0.0747, 0.0932);
+  return X_MT;
+}
+
+RenderTag TagCardAt(const TagCard& card, const twin::RobotModel& robot, const Eigen::VectorXd& q, const Pose& X_WB,
+                    std::uint16_t label) {
+  const Pose X_BM = robot.ForwardKinematics(q)[robot.LinkIndex(card.mount_link)];
+  return RenderTag{card.family, card.id, card.size_m, X_WB * X_BM * card.X_MT, label};
 }
 
 CalibrationViews RenderCalibrationViews(const Task& task, const twin::RobotModel& robot,

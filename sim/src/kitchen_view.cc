@@ -55,7 +55,8 @@ std::vector<twin::RenderShape> KitchenRenderShapes(const Task& task, const Eigen
 
 RgbdFrame SimKitchenView::Render(const Eigen::VectorXd& q_kitchen, const Eigen::VectorXd* q_robot,
                                  const RgbdOptions& options,
-                                 const std::vector<twin::RenderShape>& extra) const {
+                                 const std::vector<twin::RenderShape>& extra,
+                                 const std::vector<RenderTag>& tags) const {
   std::vector<twin::RenderShape> shapes = KitchenRenderShapes(task_, q_kitchen);
   shapes.push_back(FloorRenderShape());
   if (q_robot != nullptr) {
@@ -64,7 +65,7 @@ RgbdFrame SimKitchenView::Render(const Eigen::VectorXd& q_kitchen, const Eigen::
     }
   }
   shapes.insert(shapes.end(), extra.begin(), extra.end());
-  return camera_.Render(shapes, {}, options);
+  return camera_.Render(shapes, tags, options);
 }
 
 twin::Scene SimScene(const Task& task, const twin::RobotModel& robot, const Pose& X_BC_estimated,

@@ -337,7 +337,7 @@ EpisodeOutcome KitchenPhysics::outcome() const {
 EpisodeOutcome RunEpisode(const Task& task, const twin::RobotModel& robot, const twin::Trajectory& trajectory,
                           const PhysicsOptions& options,
                           const std::function<void(const EpisodeFrame&)>& on_frame,
-                          double frame_period_s, double settle_s) {
+                          double frame_period_s, double settle_s, const Eigen::VectorXd* q_kitchen_start) {
   if (trajectory.steps.empty()) {
     throw std::invalid_argument("RunEpisode: task '" + task.name + "': the trajectory has no steps" +
                                 (trajectory.ik_failure ? " (IK: " + *trajectory.ik_failure + ")" : ""));
@@ -345,7 +345,8 @@ EpisodeOutcome RunEpisode(const Task& task, const twin::RobotModel& robot, const
   if (!(frame_period_s > 0)) throw std::invalid_argument("RunEpisode: frame_period_s must be > 0");
   if (!(settle_s >= 0)) throw std::invalid_argument("RunEpisode: settle_s must be >= 0");
   KitchenPhysics physics(task, robot, options);
-  physics.Reset(KitchenPositions(task, task.object_start), trajectory.steps.front().q);
+  physics.Reset(q_kitchen_start != nullptr ? *q_kitchen_start : KitchenPositions(task, task.object_start),
+                trajectory.steps.front().q);
   double next_frame_s = 0.0;
   double last_emitted_s = -1.0;
   auto emit = [&]() {

@@ -20,6 +20,8 @@ struct ServedStretch::Simulated {
   bool success = false;
   std::vector<std::string> colour_png, depth_png;
   std::string error;
+  Eigen::VectorXd kitchen_start;  // manual resets: the kitchen as the last episode left it
+  Eigen::VectorXd kitchen_end;
 };
 
 namespace {
@@ -34,10 +36,13 @@ ServedStretch::ServedStretch(const Task& task, const twin::RobotModel& robot, co
       robot_(robot),
       options_(CheckedServed(options)),
       sim_(task, robot, options.robot),
-      description_(link::DescribeModel(robot, link::CameraInfoJson(sim_.camera()))),
+      description_(link::DescribeModel(robot, link::CameraInfoJson(task.camera))),
       q_start_(StartPositions(task, robot)),
-      homed_(options.homed) {
+      homed_(options.homed),
+      q_now_(q_start_),
+      kitchen_now_(KitchenPositions(task, task.object_start)) {
   description_.name = "simulated Stretch (" + robot.name() + ") in " + task.name;
+  description_.episode_camera = link::CameraInfoJson(sim_.camera());
 }
 
 ServedStretch::~ServedStretch() {
@@ -55,7 +60,7 @@ double ServedStretch::Played(double now_s) const {
 }
 
 std::vector<double> ServedStretch::Joints() {
-  if (!moving_ || ready_s_ < 0) return link::WirePositions(robot_, q_start_, false);
+  if (!moving_ || ready_s_ < 0) return link::WirePositions(robot_, q_now_, false);
   const twin::RobotVideo& v = simulated_->video;
   const double t = Played(now_s_);
   std::size_t i = 0;
@@ -70,7 +75,7 @@ std::optional<link::Refusal> ServedStretch::Accept(const link::JointTrajectory& 
   auto next = std::make_shared<Simulated>();
   const json sim = request.value("sim", json::object());
   try {
-    next->trajectory = link::FromWire(robot_, trajectory, sim, q_start_);
+    next->trajectory = link::FromWire(robot_, trajectory, sim, q_now_);
   } catch (const std::invalid_argument& e) {
     return link::Refusal{link::ErrorCode::kBadMessage, e.what()};
   }
@@ -91,10 +96,12 @@ void ServedStretch::Begin(const link::JointTrajectory&, const json&, std::int64_
   ready_s_ = -1;
   episode_ = link::EpisodeRecord{};
   episode_.execute_seq = execute_seq;
+  demo_start_s_ = -1;  // the person stepped away when the robot moved
   std::shared_ptr<Simulated> s = simulated_;
-  worker_ = std::thread([this, s] {
+  s->kitchen_start = kitchen_now_;
+  worker_ = std::thread([this, s, manual = options_.manual_resets] {
     try {
-      s->video = sim_.Play(s->trajectory, s->seed);
+      s->video = sim_.Play(s->trajectory, s->seed, manual ? &s->kitchen_start : nullptr);
       s->object_q = sim_.last_object_positions();
       s->gripper_closed = sim_.last_gripper_closed();
       s->success = sim_.LastSuccess().value_or(false);
@@ -111,6 +118,11 @@ void ServedStretch::Begin(const link::JointTrajectory&, const json&, std::int64_
 
 void ServedStretch::Advance(double now_s) {
   now_s_ = now_s;
+  if (!moving_ && reset_requested_.exchange(false)) kitchen_now_ = KitchenPositions(task_, task_.object_start);
+  if (demo_requested_.exchange(false) && !moving_) {
+    if (!demo_) demo_ = std::make_unique<SimulatedHumanDemo>(task_, options_.demo);
+    demo_start_s_ = now_s;
+  }
   if (!moving_) return;
   if (ready_s_ < 0 && simulated_->done.load(std::memory_order_acquire)) {
     if (!simulated_->error.empty()) {
@@ -156,12 +168,47 @@ void ServedStretch::Finish(double played_s, const std::string* halt_reason) {
   }
   episode_.extra = {{"sim", {{"task", task_.name}, {"success", success}}}};
   moving_ = false;
+  if (options_.manual_resets && !episode_.t_s.empty()) {
+    // As in a real kitchen: the robot where it stopped, the kitchen as the episode left it.
+    const std::size_t last = episode_.t_s.size() - 1;
+    q_now_ = s.video.q_robot[last];
+    kitchen_now_ = KitchenPositions(task_, s.object_q[last]);
+  }
 }
 
+// The camera at its full resolution: the kitchen and the robot as they are now, the tag card on
+// the gripper when it is mounted, each capture with its own sensor noise.
 link::CaptureRecord ServedStretch::Capture() {
-  if (!capture_view_) capture_view_ = std::make_unique<SimKitchenView>(task_, robot_, options_.robot.scale);
-  const RgbdFrame f = capture_view_->Render(KitchenPositions(task_, task_.object_start), &q_start_, options_.robot.rgbd);
-  return {link::WirePositions(robot_, q_start_, false), link::EncodePng(f.colour_bgr), link::EncodePng(f.depth_mm)};
+  if (demo_start_s_ >= 0) return DemoCapture();
+  if (!capture_view_) capture_view_ = std::make_unique<SimKitchenView>(task_, robot_, 1.0);
+  const Eigen::VectorXd q = moving_ ? link::ModelPositions(robot_, Names(), Joints()) : q_now_;
+  std::vector<RenderTag> tags;
+  if (options_.robot.tag_card) tags.push_back(TagCardAt(*options_.robot.tag_card, robot_, q, task_.X_WB, kLabelTag));
+  RgbdOptions rgbd = options_.robot.rgbd;
+  rgbd.seed = options_.robot.rgbd.seed * 0x9E3779B97F4A7C15ull + 0xCA97u + static_cast<std::uint64_t>(captures_++);
+  const RgbdFrame f = capture_view_->Render(kitchen_now_, &q, rgbd, {}, tags);
+  return {link::WirePositions(robot_, q, false), link::EncodePng(f.colour_bgr), link::EncodePng(f.depth_mm)};
+}
+
+// A person demonstrating: the demonstration's frame at this moment (the robot parked out of the
+// picture, as in the simulated demonstrations), and which frame it is, for `whirl sim detect`.
+link::CaptureRecord ServedStretch::DemoCapture() {
+  const int frame = static_cast<int>((now_s_ - demo_start_s_) * demo_->truth().fps);
+  if (frame >= demo_->num_frames()) {
+    demo_start_s_ = -1;
+    return Capture();
+  }
+  const HumanDemoFrame f = demo_->Frame(frame);
+  link::CaptureRecord c{link::WirePositions(robot_, q_now_, false), link::EncodePng(f.rgbd.colour_bgr),
+                        link::EncodePng(f.rgbd.depth_mm)};
+  c.extra = {{"sim", {{"task", task_.name}, {"demo_frame", frame}, {"demo_seed", demo_->truth().seed}}}};
+  return c;
+}
+
+std::vector<std::string> ServedStretch::Names() const {
+  std::vector<std::string> names;
+  for (const link::JointLimits& j : description_.joints) names.push_back(j.name);
+  return names;
 }
 
 }  // namespace whirl::sim

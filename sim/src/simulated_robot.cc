@@ -39,7 +39,8 @@ twin::RobotVideo SimulatedRobot::Execute(const twin::ScreenedTrajectory& screene
   return Play(screened.trajectory(), episode);
 }
 
-twin::RobotVideo SimulatedRobot::Play(const twin::Trajectory& trajectory, std::uint64_t episode) {
+twin::RobotVideo SimulatedRobot::Play(const twin::Trajectory& trajectory, std::uint64_t episode,
+                                      const Eigen::VectorXd* q_kitchen_start) {
   twin::RobotVideo video;
   last_object_q_.clear();
   last_gripper_closed_.clear();
@@ -50,18 +51,21 @@ twin::RobotVideo SimulatedRobot::Play(const twin::Trajectory& trajectory, std::u
     // One noise seed per frame, from the options' seed, the episode and the frame.
     rgbd.seed = options_.rgbd.seed * 0x9E3779B97F4A7C15ull + episode * 1000003ull +
                 static_cast<std::uint64_t>(frame++);
-    RgbdFrame r = view_.Render(f.q_kitchen, &f.q_robot, rgbd);
+    std::vector<RenderTag> tags;
+    if (options_.tag_card) tags.push_back(TagCardAt(*options_.tag_card, robot_, f.q_robot, task_.X_WB, kLabelTag));
+    RgbdFrame r = view_.Render(f.q_kitchen, &f.q_robot, rgbd, {}, tags);
     video.colour.push_back(std::move(r.colour_bgr));
     video.depth.push_back(std::move(r.depth_mm));
     video.q_robot.push_back(f.q_robot);
     video.t_s.push_back(f.t_s);
     last_object_q_.push_back(f.q_kitchen[object_q]);
+    last_kitchen_q_ = f.q_kitchen;
     last_gripper_closed_.push_back(f.gripper_closed);
   };
   last_outcome_ = RunEpisode(task_, robot_,
                                    WithExecutionError(robot_, trajectory, options_.execution, episode),
                                    options_.physics, on_frame,
-                                   options_.frame_period_s, options_.settle_s);
+                                   options_.frame_period_s, options_.settle_s, q_kitchen_start);
   has_outcome_ = true;
   video.stopped = last_outcome_.stopped;
   video.stop_reason = last_outcome_.stop_reason;

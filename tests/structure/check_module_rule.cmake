@@ -1,5 +1,5 @@
 # The rule of docs/architecture.md, checked rather than hoped: the modules that run beside a real
-# robot (common, calibration, twin, link, prior, learner) never include the simulator, and their targets
+# robot (common, calibration, twin, link, live, prior, learner) never include the simulator, and their targets
 # never link it, nor Bullet's dynamics. Run by ctest (structure.module_rule):
 #   cmake -DSOURCE_DIR=<repo> -DLINKS_FILE=<build>/module_links.txt -P check_module_rule.cmake
 # LINKS_FILE holds, per line, "<target>: <its link libraries and interface link libraries>",
@@ -8,8 +8,8 @@
 
 cmake_minimum_required(VERSION 3.25)  # IN_LIST and the policies of the project
 
-set(real_modules common calibration twin link prior learner)
-set(real_targets whirl_common whirl_calibration whirl_twin whirl_link whirl_prior whirl_learner)
+set(real_modules common calibration twin link live prior learner)
+set(real_targets whirl_common whirl_calibration whirl_twin whirl_link whirl_live whirl_prior whirl_learner)
 # What only the simulator may use: its own headers and Bullet's dynamics.
 set(forbidden_include_regex "#[ \t]*include[ \t]*[<\"]([^>\"]*/)?(whirl/sim/|sim/include/|BulletDynamics/|btBulletDynamicsCommon)")
 set(forbidden_targets whirl_sim whirl::sim whirl_bullet whirl::bullet BulletDynamics-float64 BulletDynamics)

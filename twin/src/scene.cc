@@ -303,4 +303,16 @@ std::optional<double> SceneResolutionFromComments(const std::vector<std::string>
   return out;
 }
 
+calibration::PointCloud SceneFileCloud(const Scene& scene) {
+  calibration::PointCloud result;
+  result.frame = "B";
+  result.comments = {SceneResolutionComment(scene.resolution_m())};
+  for (const Eigen::AlignedBox3d& box : scene.obstacle_boxes()) {
+    result.points.push_back(box.min().cast<float>());
+    if (box.max() != box.min()) result.points.push_back(box.max().cast<float>());
+  }
+  result.width = static_cast<int>(result.points.size());
+  return result;
+}
+
 }  // namespace whirl::twin

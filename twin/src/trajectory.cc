@@ -114,15 +114,8 @@ Eigen::VectorXd DefaultSpeeds(const RobotModel& model, const TrajectoryOptions& 
   return v;
 }
 
-Trajectory MakeTrajectory(const RobotModel& model, const StretchIk& ik,
-                          const Eigen::VectorXd& q_start, const Psi& psi,
-                          const TrajectoryOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("trajectory options: " + why);
-  if (q_start.size() != model.num_positions()) {
-    throw std::invalid_argument("trajectory: start posture has " + std::to_string(q_start.size()) +
-                                " positions, the model " + std::to_string(model.num_positions()));
-  }
+namespace {
+Builder MakeBuilder(const RobotModel& model, const StretchIk& ik, const TrajectoryOptions& options) {
   Builder b{model, ik, options, DefaultSpeeds(model, options), {}, -1, -1, {}, {}, {}};
   b.revolute.assign(model.num_positions(), false);
   for (const Joint& j : model.joints()) {
@@ -134,6 +127,35 @@ Trajectory MakeTrajectory(const RobotModel& model, const StretchIk& ik,
     if (model.HasJoint(name)) b.q_arm.push_back(model.joints()[model.JointIndex(name)].q_index);
   }
   b.X.resize(model.links().size());
+  return b;
+}
+}  // namespace
+
+Trajectory MakeJointMove(const RobotModel& model, const StretchIk& ik, const Eigen::VectorXd& from,
+                         const Eigen::VectorXd& to, const TrajectoryOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("trajectory options: " + why);
+  if (from.size() != model.num_positions() || to.size() != model.num_positions()) {
+    throw std::invalid_argument("joint move: postures of " + std::to_string(from.size()) + " and " +
+                                std::to_string(to.size()) + " positions, the model has " +
+                                std::to_string(model.num_positions()));
+  }
+  Builder b = MakeBuilder(model, ik, options);
+  b.Push(from, Segment::kToPreContact, false, b.Grasp(from), false);
+  b.JointMove(from, to, Segment::kToPreContact, false);
+  return std::move(b.out);
+}
+
+Trajectory MakeTrajectory(const RobotModel& model, const StretchIk& ik,
+                          const Eigen::VectorXd& q_start, const Psi& psi,
+                          const TrajectoryOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("trajectory options: " + why);
+  if (q_start.size() != model.num_positions()) {
+    throw std::invalid_argument("trajectory: start posture has " + std::to_string(q_start.size()) +
+                                " positions, the model " + std::to_string(model.num_positions()));
+  }
+  Builder b = MakeBuilder(model, ik, options);
   Trajectory& out = b.out;
   out.w_interaction = psi.w_interaction();
   b.Push(q_start, Segment::kToPreContact, false, b.Grasp(q_start), false);

@@ -52,6 +52,13 @@ class LinkLost : public twin::RobotUnavailable {
   using twin::RobotUnavailable::RobotUnavailable;
 };
 
+/// A person interrupted the session (LinkRobot::Interrupt, Ctrl-C): the robot was stopped and the
+/// episode in flight is not an episode; the learner records the sample as not executed.
+class Interrupted : public twin::RobotUnavailable {
+ public:
+  using twin::RobotUnavailable::RobotUnavailable;
+};
+
 struct Reply {
   nlohmann::json header;
   std::vector<std::string> frames;
@@ -121,18 +128,27 @@ class LinkRobot : public twin::Robot, public twin::SuccessJudge {
   /// The simulator's success label from the last result's optional field; a real robot none.
   std::optional<bool> LastSuccess() const override { return last_success_; }
 
-  /// The camera the robot's frames come from (its hello).
+  /// The camera of the episodes' frames (its hello's episode_camera, else camera).
   const calibration::CameraModel& camera() const { return camera_; }
+  /// The camera of `capture`'s frames (its hello's camera): the one a calibration is made with.
+  const calibration::CameraModel& capture_camera() const { return capture_camera_; }
   /// The robot's joints now (the model's positions), from the state stream.
   std::optional<Eigen::VectorXd> ReportedPositions() override;
+  /// Stops the robot at once (from any thread or a signal handler: it sets a flag the episode's
+  /// wait looks at every state message, 40 Hz): an Execute under way sends `stop`, waits for the
+  /// robot to stop and throws Interrupted; every later Execute throws Interrupted at once.
+  void Interrupt() { interrupted_.store(true); }
+  bool interrupted() const { return interrupted_.load(); }
   LinkClient& client() { return client_; }
+  const twin::RobotModel& model() const { return model_; }
 
  private:
   bool Fetch(std::int64_t execute_seq, bool partial, twin::RobotVideo* video);
   const twin::RobotModel& model_;
   LinkClient client_;
-  calibration::CameraModel camera_;
+  calibration::CameraModel camera_, capture_camera_;
   std::optional<bool> last_success_;
+  std::atomic<bool> interrupted_{false};
 };
 
 }  // namespace whirl::link

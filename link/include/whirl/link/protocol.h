@@ -125,7 +125,10 @@ struct JointLimits {
 struct RobotDescription {
   std::string name;
   std::vector<JointLimits> joints;
-  nlohmann::json camera;  // camera_info fields (docs/file-formats.md, camera.yaml)
+  nlohmann::json camera;  // camera_info fields (docs/file-formats.md, camera.yaml): `capture`'s frames
+  /// The camera_info of the episodes' frames (`result`) when the robot records them smaller than
+  /// it captures (the same camera scaled); null: the same as `camera`.
+  nlohmann::json episode_camera;
   const JointLimits* Find(std::string_view joint) const;
 };
 nlohmann::json ToJson(const RobotDescription& robot);

@@ -41,6 +41,8 @@ struct CaptureRecord {
   std::vector<double> q;
   std::string colour_png;
   std::string depth_png;
+  /// Fields a particular robot adds (the simulator's "sim": {"demo_frame": ...}); a real robot none.
+  nlohmann::json extra = nlohmann::json::object();
 };
 
 /// The robot under the server. Called from the server's thread only, except where it says.

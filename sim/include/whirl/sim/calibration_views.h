@@ -22,10 +22,29 @@
 #include "whirl/calibration/dataset.h"
 #include "whirl/calibration/tag_detector.h"
 #include "whirl/common/pose.h"
+#include "whirl/sim/rgbd_camera.h"
 #include "whirl/sim/task.h"
 #include "whirl/twin/robot_model.h"
 
 namespace whirl::sim {
+
+/// Where the calibration tag is glued: on a card 0.5 mm above the top of the gripper's D405 camera
+/// mount (link_gripper), facing up out of it (x_T = x_M, y_T = -y_M, z_T = -z_M).
+Pose NominalTagMount();
+
+/// The calibration tag on the robot as a camera sees it in the served simulated kitchen
+/// (`whirl sim serve --tag-card`): printed, glued at X_MT on `mount_link`.
+struct TagCard {
+  calibration::TagFamily family = calibration::TagFamily::kTag36h11;
+  int id = 0;
+  double size_m = 0.05;
+  std::string mount_link = "link_gripper";
+  Pose X_MT = NominalTagMount();
+};
+
+/// The card's tag placed in W for the robot at `q` (base at X_WB), labelled `label`.
+RenderTag TagCardAt(const TagCard& card, const twin::RobotModel& robot, const Eigen::VectorXd& q,
+                    const Pose& X_WB, std::uint16_t label);
 
 enum class CalibrationMotion {
   /// Lift, arm, base translation and rotation, wrist yaw, pitch and roll (dex wrist).

@@ -51,9 +51,11 @@ class SimKitchenView {
 
   /// The kitchen at `q_kitchen` (labels: fixed parts kLabelKitchen, the task's object joint's
   /// moving links kLabelObject), the floor (kLabelFloor), the robot at `*q_robot` unless null
-  /// (kLabelRobot) and `extra` shapes (placed in W).
+  /// (kLabelRobot), `extra` shapes (placed in W) and `tags` (printed tags placed in W, e.g. the
+  /// calibration card on the gripper: TagCardAt).
   RgbdFrame Render(const Eigen::VectorXd& q_kitchen, const Eigen::VectorXd* q_robot,
-                   const RgbdOptions& options, const std::vector<twin::RenderShape>& extra = {}) const;
+                   const RgbdOptions& options, const std::vector<twin::RenderShape>& extra = {},
+                   const std::vector<RenderTag>& tags = {}) const;
 
   const calibration::CameraModel& camera() const { return camera_.camera(); }
   const SimulatedRgbdCamera& rgbd_camera() const { return camera_; }

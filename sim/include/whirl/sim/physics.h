@@ -216,7 +216,8 @@ class KitchenPhysics {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Runs one episode: the kitchen at the task's start, the robot at `trajectory.steps[0].q`
+/// Runs one episode: the kitchen at the task's start (or at `*q_kitchen_start`, task.kitchen's
+/// configuration order: a kitchen nobody reset since the last episode), the robot at `trajectory.steps[0].q`
 /// following every step on its time stamps (gripper commands as KitchenPhysics::Step), then
 /// `settle_s` more with the robot still; after a guarded stop the trajectory is abandoned and the
 /// episode ends `settle_s` after the stop (or at the end of the step in which it stopped, if
@@ -225,7 +226,8 @@ class KitchenPhysics {
 EpisodeOutcome RunEpisode(const Task& task, const twin::RobotModel& robot, const twin::Trajectory& trajectory,
                           const PhysicsOptions& options = {},
                           const std::function<void(const EpisodeFrame&)>& on_frame = {},
-                          double frame_period_s = 0.1, double settle_s = 0.5);
+                          double frame_period_s = 0.1, double settle_s = 0.5,
+                          const Eigen::VectorXd* q_kitchen_start = nullptr);
 
 /// outcome.json: every field of EpisodeOutcome (joint maps, contacts as a list).
 std::string OutcomeJson(const EpisodeOutcome& outcome, const Task& task);

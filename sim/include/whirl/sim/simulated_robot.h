@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "whirl/calibration/camera_model.h"
+#include "whirl/sim/calibration_views.h"
 #include "whirl/sim/execution_error.h"
 #include "whirl/sim/kitchen_view.h"
 #include "whirl/sim/physics.h"
@@ -29,6 +30,8 @@ struct SimulatedRobotOptions {
   ExecutionErrorOptions execution;
   /// Rendering (D415-like depth and colour noise); the seed is mixed with the episode's.
   RgbdOptions rgbd;
+  /// The calibration tag on the gripper, in every frame (a lab that left the card on).
+  std::optional<TagCard> tag_card;
   bool IsValid(std::string* why) const;
 };
 
@@ -46,8 +49,12 @@ class SimulatedRobot : public twin::Robot, public twin::SuccessJudge {
   std::string name() const override { return "simulated:" + task_.name; }
   twin::RobotVideo Execute(const twin::ScreenedTrajectory& trajectory, std::uint64_t episode_seed) override;
   /// Execute's episode for a trajectory the robot side received (`whirl sim serve`,
-  /// sim/served_stretch.h): a robot executes what it is sent; the screen is the learner's.
-  twin::RobotVideo Play(const twin::Trajectory& trajectory, std::uint64_t episode_seed);
+  /// sim/served_stretch.h): a robot executes what it is sent; the screen is the learner's. The
+  /// kitchen starts at `*q_kitchen_start` when given (nobody reset it since the last episode).
+  twin::RobotVideo Play(const twin::Trajectory& trajectory, std::uint64_t episode_seed,
+                        const Eigen::VectorXd* q_kitchen_start = nullptr);
+  /// The kitchen at the last frame of the last episode (task.kitchen's configuration).
+  const Eigen::VectorXd& last_kitchen_positions() const { return last_kitchen_q_; }
   /// Where every episode starts: the task's start posture.
   std::optional<Eigen::VectorXd> ReportedPositions() override { return start_; }
   std::optional<bool> LastSuccess() const override;
@@ -70,6 +77,7 @@ class SimulatedRobot : public twin::Robot, public twin::SuccessJudge {
   bool has_outcome_ = false;
   EpisodeOutcome last_outcome_;
   std::vector<double> last_object_q_;
+  Eigen::VectorXd last_kitchen_q_;
   std::vector<bool> last_gripper_closed_;
 };
 

@@ -75,6 +75,14 @@ class RobotUnavailable : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Thrown by Robot::Execute when a person at the robot decided not to run this sample (a live
+/// session's operator, `s`): the sample is recorded as not executed, with the reason, and the
+/// learner draws its replacement as it does for a sample the screen rejected.
+class SampleSkipped : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// The robot's start posture fails the screen: every sample would be rejected at step 0.
 class StartPostureRejected : public RobotUnavailable {
  public:

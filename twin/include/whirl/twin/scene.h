@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "whirl/calibration/point_cloud.h"
 #include "whirl/twin/robot_model.h"
 
 namespace whirl::twin {
@@ -98,6 +99,11 @@ class Scene {
 std::string SceneResolutionComment(double resolution_m);
 std::optional<double> SceneResolutionFromComments(const std::vector<std::string>& comments,
                                                   const std::string& file);
+
+/// The scene file's cloud (docs/file-formats.md, "The scene file"): each obstacle as the two
+/// corners of the box of its points (one point when they coincide), in B, with the resolution
+/// comment — voxelised again at that resolution, they give back the same boxes.
+calibration::PointCloud SceneFileCloud(const Scene& scene);
 
 template <typename F>
 bool Scene::AnyObstacleNear(const Eigen::Vector3d& p_B, double radius, F&& f) const {

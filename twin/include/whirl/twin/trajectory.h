@@ -78,6 +78,13 @@ Trajectory MakeTrajectory(const RobotModel& model, const StretchIk& ik,
                           const Eigen::VectorXd& q_start, const Psi& psi,
                           const TrajectoryOptions& options = {});
 
+/// A joint-space move from `from` to `to`, the gripper open and no contact allowed, subdivided to
+/// the options' step limits at their speeds (the base's speed rule included): how the live
+/// sessions move the robot between the postures they capture at (calibration poses, back to a
+/// start). Screened like any trajectory. Throws std::invalid_argument for vectors of the wrong size.
+Trajectory MakeJointMove(const RobotModel& model, const StretchIk& ik, const Eigen::VectorXd& from,
+                         const Eigen::VectorXd& to, const TrajectoryOptions& options = {});
+
 /// The speeds TrajectoryOptions gives each configuration position (m/s, rad/s).
 Eigen::VectorXd DefaultSpeeds(const RobotModel& model, const TrajectoryOptions& options);
 
