@@ -17,7 +17,7 @@ namespace whirl::apps {
 namespace {
 
 struct IterationCounts {
-  int executed = 0, skipped = 0, robot_errors = 0, labelled = 0, success = 0;
+  int executed = 0, skipped = 0, refused = 0, robot_errors = 0, labelled = 0, success = 0;
   std::map<std::string, int> screened_out;
   std::vector<double> costs;
 };
@@ -39,14 +39,16 @@ TaskCounts Count(const std::vector<learner::SampleRecord>& records, int iteratio
         ++c.labelled;
         c.success += *r.success;
       }
-    } else if (r.verdict != "ok") ++c.screened_out[r.verdict];
-    else ++c.skipped;
+    } else if (r.stop_reason.rfind("skipped", 0) == 0) ++c.skipped;  // by the operator
+    else if (r.verdict != "ok") ++c.screened_out[r.verdict];
+    else ++c.refused;  // the robot refused the trajectory (its reason in the record)
   }
   return counts;
 }
 
 Json ToJson(const IterationCounts& c) {
-  Json j = {{"executed", c.executed}, {"skipped", c.skipped}, {"not_executed", c.robot_errors},
+  Json j = {{"executed", c.executed}, {"skipped", c.skipped}, {"refused_by_the_robot", c.refused},
+            {"not_executed", c.robot_errors},
             {"screened_out", c.screened_out}};
   j["median_cost"] = c.costs.empty() ? Json(nullptr) : Json(Median(c.costs));
   j["success_rate"] = c.labelled ? Json(static_cast<double>(c.success) / c.labelled) : Json(nullptr);

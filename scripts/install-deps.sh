@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev liburdfdom-dev libassimp-dev libtorch-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
   libzmq3-dev cppzmq-dev python3-zmq  # the Stretch link (docs/robot-link.md)
+  python3-yaml  # the live session tests read calibration.yaml and the task files (tests/live/)
   libfcl-dev liboctomap-dev  # bench_screen_fcl only: the screen beside FCL (docs/twin.md)
 )
 

@@ -81,6 +81,25 @@ add_test(NAME link.faults.train
                  --whirl $<TARGET_FILE:whirl> --task ${PROJECT_SOURCE_DIR}/assets/tasks/drawer_a.yaml)
 set_tests_properties(link.conformance link.faults.watchdog link.train_equals_in_process PROPERTIES TIMEOUT 900)
 set_tests_properties(link.faults.train PROPERTIES TIMEOUT 1800)
+# The bridge on the robot (robot/bridge/, Python): its unit tests, and against its file backend
+# the same conformance suite `whirl sim serve` passes, the hello's joints against the simulator's,
+# its --self-test and the watchdog faults (robot/bridge/tests/run_conformance.py).
+add_test(NAME bridge.unit
+         COMMAND ${WHIRL_DEBIAN_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/robot/bridge/tests
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME bridge.conformance
+         COMMAND ${WHIRL_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/robot/bridge/tests/run_conformance.py $<TARGET_FILE:whirl>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# A whole live session through the link against the simulated Stretch (tests/live/live_session.py):
+# capture, solve, check, scene, record, detect, prior, train for 2 iterations with the operator's
+# resets scripted, then Ctrl-C mid-episode and --resume; and the live commands' bad input.
+add_test(NAME live.session
+         COMMAND ${WHIRL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/live/live_session.py
+                 --whirl $<TARGET_FILE:whirl> --task ${PROJECT_SOURCE_DIR}/assets/tasks/drawer_a.yaml)
+add_test(NAME live.bad_input
+         COMMAND ${WHIRL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/live/live_bad_input.py
+                 --whirl $<TARGET_FILE:whirl> --task ${PROJECT_SOURCE_DIR}/assets/tasks/drawer_a.yaml)
+set_tests_properties(bridge.conformance live.session live.bad_input PROPERTIES TIMEOUT 900)
 add_test(NAME cli.link
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/link_cli_test.sh $<TARGET_FILE:whirl>)
 set_tests_properties(cli.link PROPERTIES TIMEOUT 300)

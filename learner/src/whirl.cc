@@ -246,8 +246,18 @@ void Whirl::ScreenAndExecute(const WhirlTask& task, const std::vector<cv::Mat>& 
 void Whirl::ScreenAndExecuteOn(const WhirlTask& task, const std::vector<cv::Mat>& human,
                                std::uint64_t augment_seed, std::uint64_t seed,
                                SampleRecord& r) const {
-  // The start is where the robot says it is (a robot that does not report: the task's).
-  const Eigen::VectorXd q_start = task.robot_io->ReportedPositions().value_or(task.q_start);
+  // The start is where the robot says it is (a robot that does not report: the task's). A person
+  // at the robot may skip the sample before it is drawn into a trajectory.
+  Eigen::VectorXd q_start;
+  try {
+    q_start = task.robot_io->ReportedPositions().value_or(task.q_start);
+  } catch (const twin::SampleSkipped& e) {
+    r.verdict = "skipped";
+    r.cost = kNaN;
+    r.change = kNaN;
+    r.stop_reason = e.what();
+    return;
+  }
   if (const twin::Verdict start = task.filter->CheckStart(q_start); !start.ok) {
     throw twin::StartPostureRejected("task '" + task.name + "': " + twin::StartPostureMessage(start));
   }

@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <random>
 
 #include <zmq.hpp>
@@ -174,7 +175,7 @@ void LinkClient::Connect() {
       break;
     } catch (const LinkLost& e) {
       if (Clock() > deadline) throw LinkLost("cannot reach the robot at " + options_.connect + " for " +
-                                             std::to_string(options_.reconnect_s) + " s: " + e.what());
+                                             std::to_string(static_cast<int>(std::lround(options_.reconnect_s))) + " s: " + e.what());
       if (attempt == 0) Log("waiting for the robot at " + options_.connect + " ...");
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }

@@ -26,7 +26,7 @@ void RequireModelJoints(const twin::RobotModel& model, const RobotDescription& r
   for (const JointLimits& j : robot.joints) {
     if (expected.Find(j.name) == nullptr) {
       throw std::invalid_argument(where + ": the robot reports a joint '" + j.name + "' that the twin's model (" +
-                                  model.name() + ") lacks: the twin cannot screen its motion (robot model: --urdf)");
+                                  model.name() + ") lacks: the twin cannot screen its motion");
     }
   }
 }
@@ -130,8 +130,10 @@ twin::RobotVideo LinkRobot::Execute(const twin::ScreenedTrajectory& screened, st
     if (!s) throw LinkLost("the robot still moves 5 s after `stop`");
   }
   if (interrupted_) {
-    throw Interrupted("interrupted: the robot was stopped " + std::to_string(video.t_s.empty() ? 0.0 : video.t_s.back()) +
-                      " s into the episode (" + video.stop_reason + ")");
+    char at[32];
+    std::snprintf(at, sizeof(at), "%.1f s", video.t_s.empty() ? 0.0 : video.t_s.back());
+    throw Interrupted(std::string("interrupted: the robot was stopped ") + at + " into the episode (" +
+                      video.stop_reason + ")");
   }
   return video;
 }

@@ -173,14 +173,31 @@ calibration::CalibrationCheck CheckCalibrationLive(link::LinkRobot& robot, const
   CalibrationCaptureOptions capture;
   capture.tag = options.tag;
   capture.move = options.move;
-  capture.first_round = capture.max_poses = std::max(1, options.poses);
+  capture.first_round = std::max(1, options.poses);
+  capture.max_poses = std::max(capture.first_round, options.max_poses);
   calibration::TagDetectorOptions detector = options.detector;
   detector.family = options.tag.family;
   Session s{robot, model, ik, filter, capture, log, calibration::TagDetector(detector), {}, {}};
   s.out.camera = calibration.camera;
   s.out.tag = options.tag;
-  CaptureAround(s, options.poses, options.seed, Describe(options.tag));
-  return calibration::CheckCalibration(calibration, options.tag, s.obs, {}, options.limits);
+  std::optional<calibration::CalibrationCheck> check;
+  const auto judge = [&] {
+    try {
+      check = calibration::CheckCalibration(calibration, options.tag, s.obs, {}, options.limits);
+    } catch (const std::invalid_argument& e) {  // fewer than 3 usable frames so far
+      s.Log(std::string("the check cannot judge yet: ") + e.what());
+      check.reset();
+    }
+  };
+  CaptureAround(s, capture.max_poses, options.seed, Describe(options.tag), [&](int done) {
+    if (done < capture.first_round || (done - capture.first_round) % std::max(1, options.round) != 0) return false;
+    judge();
+    if (check && check->verdict == calibration::CheckVerdict::kInconclusive) s.Log("inconclusive so far: more poses");
+    return check && check->verdict != calibration::CheckVerdict::kInconclusive;
+  });
+  if (!check) judge();
+  if (!check) return calibration::CheckCalibration(calibration, options.tag, s.obs, {}, options.limits);  // throws
+  return *check;
 }
 
 CalibrationCapture CaptureCalibration(link::LinkRobot& robot, const twin::RobotModel& model,

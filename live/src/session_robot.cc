@@ -77,14 +77,14 @@ void LiveSession::Log(const std::string& line) const {
   if (log_) log_(line);
 }
 
-// Before a sample of `task` is screened: the last episode's kitchen reset when it is scripted, a
-// gate when one is due, the robot at the task's start. Returns where the robot is.
+// Before a sample of `task` is screened: the robot back at the task's start (screened against a
+// scene taken now: the last episode may have left the kitchen changed), the kitchen reset (the
+// scripted reset, or the operator asked), then a gate when one is due — after the reset, so that
+// its scene is of the kitchen the sample will meet. Returns where the robot is.
 Eigen::VectorXd LiveSession::BeforeSample(const TaskRobot& task) {
-  if (unreset_ != nullptr && unreset_->reset().psi) ScriptedReset(*unreset_);
-  if (episodes_since_gate_ >= options_.gate_every) Gate();
-  const Eigen::VectorXd q = PostureNow(robot_);
-  if ((q - task.q_start()).cwiseAbs().maxCoeff() > options_.start_tolerance) {
+  if ((PostureNow(robot_) - task.q_start()).cwiseAbs().maxCoeff() > options_.start_tolerance) {
     Log("the robot back to " + task.task() + "'s start posture");
+    RefreshScene();
     try {
       MoveTo(robot_, model_, ik_, filter_, task.q_start(), options_.move, "the move to " + task.task() + "'s start");
     } catch (const MoveRefused& e) {
@@ -92,31 +92,39 @@ Eigen::VectorXd LiveSession::BeforeSample(const TaskRobot& task) {
                        "whirl train --resume");
     }
   }
+  if (unreset_ != nullptr && unreset_->reset().psi) {
+    ScriptedReset(*unreset_);
+  } else if (unreset_ != nullptr || (!asked_ && !task.reset().psi)) {
+    AskOperator(task);
+  }
+  if (episodes_since_gate_ >= options_.gate_every) {
+    GateScene();
+    GateCalibration();  // at the start posture, where the tag was seen when the session began
+  }
   return PostureNow(robot_);
+}
+
+// The operator resets the kitchen (or checks it is at the task's start), then chooses.
+void LiveSession::AskOperator(const TaskRobot& task) {
+  std::string prompt = "task " + task.task() + ", next sample: ";
+  if (unreset_ != nullptr) {
+    prompt += "reset the kitchen after " + unreset_->task() + "'s episode" +
+              (unreset_->reset().note.empty() ? "" : " (" + unreset_->reset().note + ")") + ". ";
+  } else {
+    prompt += "check that the kitchen is at the task's start" +
+              (task.reset().note.empty() ? "" : " (" + task.reset().note + ")") + ". ";
+  }
+  prompt += "Enter: go on (the sample is screened, then executed); s: skip it; q: end the session";
+  asked_ = true;
+  switch (ask_(prompt)) {
+    case OperatorAnswer::kGo: unreset_ = nullptr; return;
+    case OperatorAnswer::kSkip: throw twin::SampleSkipped("skipped by the operator");
+    case OperatorAnswer::kQuit: throw SessionEnded("the operator ended the session (q); continue with whirl train --resume");
+  }
 }
 
 twin::RobotVideo LiveSession::RunEpisode(const TaskRobot& task, const twin::ScreenedTrajectory& trajectory,
                                          std::uint64_t episode_seed) {
-  if (!task.reset().psi) {
-    char duration[64];
-    std::snprintf(duration, sizeof(duration), "%.1f s", trajectory.trajectory().duration_s());
-    std::string prompt = "task " + task.task() + ": the next sample passed the screen (" + duration + "). ";
-    if (unreset_ != nullptr) {
-      prompt += "Reset the kitchen after " + unreset_->task() + "'s episode" +
-                (unreset_->reset().note.empty() ? "" : " (" + unreset_->reset().note + ")") + ". ";
-    } else {
-      prompt += "Check that the kitchen is at the task's start" +
-                (task.reset().note.empty() ? "" : " (" + task.reset().note + ")") + ". ";
-    }
-    prompt += "Enter: execute it; s: skip it; q: end the session";
-    switch (ask_(prompt)) {
-      case OperatorAnswer::kGo: break;
-      case OperatorAnswer::kSkip: throw twin::SampleSkipped("skipped by the operator");
-      case OperatorAnswer::kQuit:
-        throw SessionEnded("the operator ended the session (q); continue with whirl train --resume");
-    }
-  }
-  unreset_ = nullptr;
   twin::RobotVideo video = robot_.Execute(trajectory, episode_seed);
   ++episodes_since_gate_;
   unreset_ = &task;
@@ -141,6 +149,16 @@ void LiveSession::ScriptedReset(const TaskRobot& task) {
   unreset_ = nullptr;
 }
 
+// The screen's scene replaced in place by one captured now; kept as NAME.pcd and NAME.png.
+void LiveSession::RefreshScene(const std::string& name) {
+  LiveScene s = CaptureScene(robot_, model_, calibration_, calibration_file_, options_.scene);
+  scene_ = std::move(s.scene);
+  if (!options_.gate_dir.empty() && !name.empty()) {
+    calibration::SavePointCloud(twin::SceneFileCloud(scene_), options_.gate_dir / (name + ".pcd"));
+    WriteBinaryFileAtomically(options_.gate_dir / (name + ".png"), s.frame.colour_png);
+  }
+}
+
 // Homed and not runstopped, from the state stream.
 void LiveSession::RequireReady() {
   const auto s = robot_.client().WaitForState([](const link::RobotState&) { return true; }, 5.0);
@@ -149,21 +167,20 @@ void LiveSession::RequireReady() {
   if (s->runstopped) throw GateFailed("the runstop is pressed: release it on the robot, then whirl train --resume");
 }
 
-// A fresh scene (the screen's, replaced in place), then the calibration re-checked live.
-void LiveSession::Gate() {
+// The gate's first half: the robot ready, a fresh scene (the screen's, replaced in place).
+void LiveSession::GateScene() {
   ++gates_;
   Log("gate " + std::to_string(gates_) + ": the robot, a fresh scene, the calibration");
   RequireReady();
-  LiveScene s = CaptureScene(robot_, model_, calibration_, calibration_file_, options_.scene);
-  scene_ = std::move(s.scene);
-  if (!options_.gate_dir.empty()) {
-    char name[32];
-    std::snprintf(name, sizeof(name), "gate-%03d", gates_);
-    calibration::SavePointCloud(twin::SceneFileCloud(scene_), options_.gate_dir / (std::string(name) + ".pcd"));
-    WriteBinaryFileAtomically(options_.gate_dir / (std::string(name) + ".png"), s.frame.colour_png);
-  }
+  char name[32];
+  std::snprintf(name, sizeof(name), "gate-%03d", gates_);
+  RefreshScene(name);
   Log("gate " + std::to_string(gates_) + ": scene of " + std::to_string(scene_.stats().obstacle_voxels) +
       " obstacle voxels");
+}
+
+// The gate's second half: the calibration re-checked live.
+void LiveSession::GateCalibration() {
   const calibration::CalibrationCheck check =
       CheckCalibrationLive(robot_, model_, ik_, filter_, calibration_, calibration_file_, options_.check, log_);
   const std::string text = calibration::DescribeCheck(check, calibration_, options_.check.limits, calibration_file_);

@@ -67,7 +67,8 @@ def killed_client(robot, watch, rng):
 def withheld_heartbeats(robot, watch, rng):
     c = Client(robot.endpoint)
     hello = c.hello()
-    state = watch.wait(lambda s: not s["moving"], 10)[1]
+    # A state from now: a real robot stays where the last run stopped it.
+    state = watch.wait(lambda s: not s["moving"], 10, after=time.monotonic())[1]
     r = c.request("execute", trajectory=lift_trajectory(hello, state, duration_s=8.0))
     assert r["ok"], r
     assert watch.wait(lambda s: s["moving"] and s["episode_seq"] == r["seq"], 10), "never moving"

@@ -71,8 +71,11 @@ CalibrationCapture CaptureCalibration(link::LinkRobot& robot, const twin::RobotM
 struct LiveCheckOptions {
   calibration::TagConfig tag;
   calibration::TagDetectorOptions detector;
-  /// Poses around where the robot is (PlanCalibrationPoses with `seed`).
+  /// Poses around where the robot is (PlanCalibrationPoses with `seed`): `poses` first, then
+  /// more, `round` at a time, while the check is inconclusive, up to `max_poses`.
   int poses = 6;
+  int round = 3;
+  int max_poses = 24;
   std::uint64_t seed = 1;
   MoveOptions move;
   calibration::CheckLimits limits;
@@ -81,8 +84,8 @@ struct LiveCheckOptions {
 
 /// Re-checks a calibration live (`whirl calibrate check --connect`, the live training's gate):
 /// the robot's camera must be the calibration's (std::invalid_argument naming
-/// `calibration_file`); the tag is observed at `poses` screened poses around where the robot is,
-/// the robot goes back, and CheckCalibration judges. Throws std::invalid_argument when the tag is
+/// `calibration_file`); the tag is observed at screened poses around where the robot is until
+/// CheckCalibration's verdict is not inconclusive (or max_poses), and the robot goes back. Throws std::invalid_argument when the tag is
 /// not in view at the start, what CheckCalibration throws with fewer than 3 frames.
 calibration::CalibrationCheck CheckCalibrationLive(link::LinkRobot& robot, const twin::RobotModel& model,
                                                    const twin::StretchIk& ik, const twin::SafetyFilter& filter,

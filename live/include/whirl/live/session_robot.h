@@ -2,16 +2,14 @@
 /// @file The robot of a live training session (docs/live-training.md, "Live training"): the
 /// link's robot behind the learner's twin::Robot, one view per task, with what a real kitchen
 /// needs between episodes.
-///   - Before a sample is screened (ReportedPositions): the kitchen reset after the last episode
-///     (a scripted reset, screened like any sample; or the operator's, asked for before the next
-///     episode), the robot back at the task's start posture (a screened joint move), and every
-///     `gate_every` episodes — and before the first — a gate: the robot homed and not
-///     runstopped, a fresh scene (the screen's scene replaced in place, so this sample is
-///     screened against it), and the calibration re-checked live. A gate that fails pauses the
-///     session (twin::RobotUnavailable with what to do).
-///   - Before an episode is sent (Execute), with operator resets: the operator is asked — the
-///     kitchen reset, then Enter runs the sample, `s` skips it (twin::SampleSkipped), `q` ends
-///     the session (SessionEnded).
+///   - Before a sample is screened (ReportedPositions): the robot back at the task's start
+///     posture (a joint move screened against a scene taken then), the kitchen reset after the
+///     last episode — a scripted reset, screened like any sample, or the operator asked: reset
+///     it, then Enter goes on, `s` skips the sample (twin::SampleSkipped), `q` ends the session
+///     (SessionEnded) — and every `gate_every` episodes, and before the first, a gate: the robot
+///     homed and not runstopped, a fresh scene (the screen's scene replaced in place, so this
+///     sample is screened against the reset kitchen), and the calibration re-checked live. A gate
+///     that fails pauses the session (GateFailed, saying what to do).
 ///   - Interrupt (Ctrl-C) stops the robot at once; the episode in flight is recorded as not
 ///     executed (link::Interrupted).
 
@@ -93,7 +91,10 @@ class LiveSession {
   twin::RobotVideo RunEpisode(const TaskRobot& task, const twin::ScreenedTrajectory& trajectory,
                               std::uint64_t episode_seed);
   void ScriptedReset(const TaskRobot& task);
-  void Gate();
+  void AskOperator(const TaskRobot& task);
+  void RefreshScene(const std::string& name = "");
+  void GateScene();
+  void GateCalibration();
   void RequireReady();
   void Log(const std::string& line) const;
 
@@ -113,6 +114,7 @@ class LiveSession {
   int gates_ = 0;
   /// The task whose episode ran last and whose kitchen has not been reset since (nullptr: none).
   const TaskRobot* unreset_ = nullptr;
+  bool asked_ = false;  // the operator has been asked once this session
 };
 
 }  // namespace whirl::live

@@ -75,9 +75,10 @@ class RobotUnavailable : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Thrown by Robot::Execute when a person at the robot decided not to run this sample (a live
-/// session's operator, `s`): the sample is recorded as not executed, with the reason, and the
-/// learner draws its replacement as it does for a sample the screen rejected.
+/// Thrown by Robot::ReportedPositions (before the sample is screened) or Robot::Execute when a
+/// person at the robot decided not to run this sample (a live session's operator, `s`): the
+/// sample is recorded as not executed, with the reason (its verdict "skipped" when it was never
+/// screened), and the learner draws its replacement as it does for a sample the screen rejected.
 class SampleSkipped : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

@@ -1,0 +1,502 @@
+"""The real Stretch: stretch_body (the one owner of the hardware) and the external RealSense through
+pyrealsense2. The only module that imports either, inside the classes, so the rest of the bridge
+runs without them.
+
+Written from stretch_body 0.7.31's source (hello-robot/stretch_body at 6af4f5c: robot.py,
+prismatic_joint.py, base.py, trajectories.py, dynamixel_hello_XL430.py, end_of_arm*.py,
+stretch_gripper.py, stepper.py, pimu.py, hello_utils.py) and the ROS 2 driver's stop
+(stretch_ros2 stretch_core/stretch_driver.py, stop_the_robot_callback).
+
+NOT RUN ON HARDWARE. None of this module has run on a Stretch or a RealSense; the bridge's tests
+run the file backend. In particular unverified:
+  - every stretch_body call and status key below (read from the source, never executed);
+  - the limits and speeds the hello gives: soft_motion_limits['hard'] and the lower of
+    params['motion']['max'] and ['trajectory_max'] (its calibrated 'linear' entries when present);
+    the base unbounded at its wheels' speed; points beyond the current soft limits (the collision
+    manager's) refused;
+  - stepping the steppers' waypoint trajectories (lift, arm, base update_trajectory) from the
+    server's 5 ms loop while stretch_body's status thread reads them, as the ROS 2 driver does;
+  - that the wrist joints' stretch_body radians have the URDF's signs and zeros, and the gripper
+    mapping (0 open -> pose 'open', 1 closed -> pose 'close', -100 pct; the reading is the command);
+  - waypoints: stretch_body drops a waypoint within 0.8 s of another
+    (trajectories.WAYPOINT_ISCLOSE_ATOL), so only points >= 0.85 s apart are sent
+    (choose_waypoints), chosen so that every point dropped lies within 5 mm / 0.01 rad of the
+    straight line between the points sent, and a trajectory with no such choice is refused; that
+    stretch_body's interpolation between waypoints (splines for the steppers) stays that close to
+    the straight line is NOT verified;
+  - the first waypoint replaced by the joint's reading (stretch_body refuses a start farther than
+    its distance_tol, 8 mm for the arm, while the link allows 2 cm);
+  - the base: travel and heading integrated from its odometry since the bridge started; a segment
+    that both translates and rotates is refused (stretch_body's DiffDriveTrajectory does one or
+    the other); the base's sentry may slow it below the trajectory's timing;
+  - guarded contact: the steppers' 'guarded_event' counters (lift, arm, wheels) at stretch_body's
+    default contact thresholds; the Dynamixel joints have no guarded stop here;
+  - halt: stop_trajectory, base.set_velocity(0, 0), move_by(0) for lift, arm and wrist (the
+    gripper keeps its command, so that a held object is not dropped), push_command;
+  - `home` on the console runs robot.home() in the server's loop: the link is deaf until it ends;
+  - the camera: a D415/D435 at 640x480, 30 Hz, depth aligned to colour, intrinsics of the colour
+    stream; inverse Brown-Conrady with non-zero coefficients is refused (not plumb_bob); a frame's
+    PNG encoding (tens of ms) runs in the server's loop at each recorded frame.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import threading
+import time
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
+from .backend import Backend, BridgeError
+from .messages import GRIPPER_JOINT, JointLimits, RobotDescription, Trajectory, gripper_limits
+from .png import encode_grey16, encode_rgb8
+from .protocol import OUT_OF_RANGE, Refusal, bad
+
+WAYPOINT_SPACING_S = 0.85  # above stretch_body's 0.8 s (trajectories.WAYPOINT_ISCLOSE_ATOL)
+BASE_TRANSLATE_ATOL_M, BASE_ROTATE_ATOL_RAD = 2e-3, 2e-2  # hello_utils.get_pose_diff's defaults
+BASE_HELD = 1e-4  # m or rad: a base "moving" less than this is held (its odometry's noise)
+FINISH_GRACE_S = 5.0
+FIRST_FRAME_TIMEOUT_S = 5.0
+TRANSLATE, ROTATE = "translate_mobile_base", "rotate_mobile_base"
+PRISMATIC = {"joint_lift": "lift", "joint_arm": "arm"}
+WRIST = {"joint_wrist_yaw": "wrist_yaw", "joint_wrist_pitch": "wrist_pitch", "joint_wrist_roll": "wrist_roll"}
+JOINTS = (TRANSLATE, ROTATE) + tuple(PRISMATIC) + tuple(WRIST) + (GRIPPER_JOINT,)
+
+
+# ---- pure helpers (tested without a robot) ------------------------------------------------------
+
+# How far the joints may leave the screened path between the waypoints sent (stretch_body moves
+# through the waypoints it is given; the screen checked every point of the trajectory).
+PATH_TOLERANCE = {"m": 0.005, "rad": 0.01}
+
+
+def chord_deviation(times: Sequence[float], qs: Sequence[Sequence[float]], tolerances: Sequence[float],
+                    a: int, b: int) -> Tuple[float, int, int]:
+    """The largest deviation, in tolerances, of points a+1..b-1 from the straight line in time
+    between points a and b, with the point and joint where it is (-1, -1 when none lies between)."""
+    worst, at, joint = 0.0, -1, -1
+    for i in range(a + 1, b):
+        f = (times[i] - times[a]) / (times[b] - times[a])
+        for k, tol in enumerate(tolerances):
+            if tol <= 0:
+                continue  # not a joint whose path is checked (the gripper)
+            off = abs(qs[i][k] - (qs[a][k] + f * (qs[b][k] - qs[a][k]))) / tol
+            if off > worst:
+                worst, at, joint = off, i, k
+    return worst, at, joint
+
+
+def choose_waypoints(times: Sequence[float], qs: Sequence[Sequence[float]], tolerances: Sequence[float],
+                     spacing_s: float = WAYPOINT_SPACING_S) -> Tuple[Optional[List[int]], str]:
+    """Indices of the points to send, each at least `spacing_s` after the one before (stretch_body
+    drops a waypoint closer than 0.8 s to another), such that every point dropped lies within
+    `tolerances` (per joint; 0: unchecked) of the straight line between the kept points around it.
+    From each kept point the farthest such point is kept (the last must stay reachable).
+    Returns (indices, "") or (None, why) when no choice keeps the path within tolerance."""
+    last = len(times) - 1
+    keep = [0]
+    while keep[-1] != last:
+        a = keep[-1]
+        best, why = None, ""
+        for b in range(last, a, -1):
+            if times[b] - times[a] < spacing_s or (b != last and times[last] - times[b] < spacing_s):
+                continue
+            worst, at, joint = chord_deviation(times, qs, tolerances, a, b)
+            if worst <= 1.0:
+                best = b
+                break
+            if not why:
+                why = "point %d is %.1f times the tolerance off the line from point %d to %d (joint %d)" % (
+                    at, worst, a, b, joint)
+        if best is None:
+            return None, why or "the points after %d are closer than %.2f s to it and to the last" % (a, spacing_s)
+        keep.append(best)
+    return keep, ""
+
+
+def base_poses(translate: Sequence[float], rotate: Sequence[float]) -> List[Tuple[float, float, float]]:
+    """SE(2) poses (x, y, theta) relative to the first, from the base's travel and heading."""
+    x = y = 0.0
+    poses = [(0.0, 0.0, 0.0)]
+    for i in range(1, len(translate)):
+        theta = rotate[i - 1] - rotate[0]
+        d = translate[i] - translate[i - 1]
+        x, y = x + d * math.cos(theta), y + d * math.sin(theta)
+        poses.append((x, y, rotate[i] - rotate[0]))
+    return poses
+
+
+class BaseOdometry:
+    """The base's travel (m, along its heading) and heading (rad, unwrapped) since the first reading
+    of stretch_body's odometry (x, y, theta with theta modulo 2 pi)."""
+
+    def __init__(self) -> None:
+        self.travel_m = 0.0
+        self.heading_rad = 0.0
+        self._last: Optional[Tuple[float, float, float]] = None
+
+    def update(self, x: float, y: float, theta: float) -> None:
+        if self._last is not None:
+            x0, y0, theta0 = self._last
+            self.travel_m += (x - x0) * math.cos(theta0) + (y - y0) * math.sin(theta0)
+            self.heading_rad += math.atan2(math.sin(theta - theta0), math.cos(theta - theta0))
+        self._last = (x, y, theta)
+
+
+def gripper_changes(trajectory: Trajectory, closed_now: bool) -> List[Tuple[float, bool]]:
+    """(t, closed) where the gripper's command changes (closed when >= 0.5)."""
+    if GRIPPER_JOINT not in trajectory.joints:
+        return []
+    k = trajectory.joints.index(GRIPPER_JOINT)
+    changes, state = [], closed_now
+    for p in trajectory.points:
+        if (p.q[k] >= 0.5) != state:
+            state = p.q[k] >= 0.5
+            changes.append((p.t_s, state))
+    return changes
+
+
+def _trajectory_speed(trajectory_max: Dict[str, Any], key: str) -> float:
+    """stretch_body's waypoint speed limit, the calibrated 'linear' ones included when present."""
+    speeds = [trajectory_max[key]]
+    if "linear" in trajectory_max:
+        speeds += [trajectory_max["linear"][d][key] for d in ("positive", "negative")]
+    return min(speeds)
+
+
+def _limits(name: str, device: Any, max_key: str, trajectory_key: str, unit: str) -> JointLimits:
+    """A stepper joint's or a Dynamixel's hard limits and the lower of its maximum and waypoint speeds."""
+    lower, upper = device.soft_motion_limits["hard"]
+    motion = device.params["motion"]
+    speed = min(motion["max"][max_key], _trajectory_speed(motion["trajectory_max"], trajectory_key))
+    return JointLimits(name, lower, upper, speed, unit)
+
+
+def _require(module: str) -> Any:
+    """A module of the robot's software, or a BridgeError saying where this backend runs."""
+    try:
+        return importlib.import_module(module)
+    except ImportError as e:
+        raise BridgeError("%s is not installed (%s): the stretch backend runs on the robot; "
+                          "without one, --backend files" % (module.split(".")[0], e)) from e
+
+
+# ---- the camera ---------------------------------------------------------------------------------
+
+def _camera_info(intrinsics: Any, rs: Any) -> Dict[str, Any]:
+    coeffs = [float(c) for c in list(intrinsics.coeffs)[:5]]
+    zero = all(abs(c) < 1e-12 for c in coeffs)
+    if intrinsics.model not in (rs.distortion.brown_conrady, rs.distortion.none) and not zero:
+        raise BridgeError("RealSense colour stream: distortion %s with coefficients %s is not plumb_bob"
+                          % (intrinsics.model, coeffs))
+    return {"image_width": intrinsics.width, "image_height": intrinsics.height,
+            "camera_matrix": {"rows": 3, "cols": 3, "data": [intrinsics.fx, 0.0, intrinsics.ppx,
+                                                             0.0, intrinsics.fy, intrinsics.ppy, 0.0, 0.0, 1.0]},
+            "distortion_model": "plumb_bob",
+            "distortion_coefficients": {"rows": 1, "cols": 5, "data": [0.0] * 5 if zero else coeffs}}
+
+
+class RealSenseCamera:
+    """A D415/D435: colour (BGR8) and depth (Z16) at 640x480 and 30 Hz, depth aligned to colour,
+    the latest pair kept by a thread; frame() encodes it as PNGs (depth in millimetres)."""
+
+    def __init__(self, width: int = 640, height: int = 480, fps: int = 30) -> None:
+        self._np = _require("numpy")
+        rs = _require("pyrealsense2")
+        self._pipeline = rs.pipeline()
+        config = rs.config()
+        config.enable_stream(rs.stream.color, width, height, rs.format.bgr8, fps)
+        config.enable_stream(rs.stream.depth, width, height, rs.format.z16, fps)
+        profile = self._pipeline.start(config)
+        self._mm_per_unit = profile.get_device().first_depth_sensor().get_depth_scale() * 1000.0
+        self._align = rs.align(rs.stream.color)
+        intrinsics = profile.get_stream(rs.stream.color).as_video_stream_profile().get_intrinsics()
+        self.camera_info = _camera_info(intrinsics, rs)
+        self._latest: Optional[Tuple[Any, Any]] = None
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="realsense", daemon=True)
+        self._thread.start()
+        self._wait_for_first_frame(FIRST_FRAME_TIMEOUT_S)
+
+    def _wait_for_first_frame(self, timeout_s: float) -> None:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            with self._lock:
+                if self._latest is not None:
+                    return
+            time.sleep(0.05)
+        self.stop()
+        raise BridgeError("RealSense: no aligned colour and depth frame in %.0f s" % timeout_s)
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            try:
+                aligned = self._align.process(self._pipeline.wait_for_frames())
+            except RuntimeError:
+                continue  # a frame late (wait_for_frames' timeout): try again
+            colour, depth = aligned.get_color_frame(), aligned.get_depth_frame()
+            if colour and depth:
+                pair = (self._np.asanyarray(colour.get_data()).copy(), self._np.asanyarray(depth.get_data()).copy())
+                with self._lock:
+                    self._latest = pair
+
+    def frame(self) -> Tuple[bytes, bytes]:
+        with self._lock:
+            bgr, depth = self._latest  # set before the constructor returned
+        depth_mm = self._np.clip(self._np.rint(depth * self._mm_per_unit), 0, 65535).astype(">u2")
+        h, w = depth_mm.shape
+        return _encode_bgr(bgr), encode_grey16(w, h, depth_mm.tobytes())
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join(2.0)
+        self._pipeline.stop()
+
+
+def _encode_bgr(bgr: Any) -> bytes:
+    try:
+        import cv2
+    except ImportError:
+        h, w, _ = bgr.shape
+        return encode_rgb8(w, h, bgr[:, :, ::-1].tobytes())
+    ok, buf = cv2.imencode(".png", bgr, [cv2.IMWRITE_PNG_COMPRESSION, 1])
+    if not ok:
+        raise BridgeError("PNG encoding of the colour image failed")
+    return buf.tobytes()
+
+
+# ---- the robot ----------------------------------------------------------------------------------
+
+class StretchBackend(Backend):
+    """The Stretch through stretch_body (`robot.startup()` takes its process lock: the ROS 2
+    driver cannot run beside it) and its external camera."""
+
+    def __init__(self, camera: Optional[RealSenseCamera] = None) -> None:
+        self._robot = _require("stretch_body.robot").Robot()
+        if not self._robot.startup():
+            raise BridgeError("stretch_body: robot.startup() failed (another program owning the robot? "
+                              "stretch_free_robot_process.py frees it)")
+        try:
+            self._wrist = self._dex_wrist()
+            self._camera = camera or RealSenseCamera()
+        except BaseException:
+            self._robot.stop()  # releases stretch_body's process lock
+            raise
+        self._odometry = BaseOdometry()
+        self._gripper_closed = False
+        self._description = self._describe()
+        self._active = False
+        self._begin_s: Optional[float] = None
+        self._duration_s = 0.0
+        self._changes: List[Tuple[float, bool]] = []
+        self._guarded: Dict[str, int] = {}
+        self._stop_reason: Optional[str] = None
+
+    # ---- what the robot is ----------------------------------------------------------------------
+
+    def _dex_wrist(self) -> Dict[str, Any]:
+        """The wrist's Dynamixels by protocol joint; the Stretch gripper must be there too."""
+        end_of_arm = self._robot.end_of_arm
+        wrist = {name: end_of_arm.get_joint(motor) for name, motor in WRIST.items()}
+        if None in wrist.values() or end_of_arm.get_joint("stretch_gripper") is None:
+            raise BridgeError("stretch_body: the end of arm (%s) lacks a dex wrist or the Stretch gripper"
+                              % end_of_arm.name)
+        return wrist
+
+    def _describe(self) -> RobotDescription:
+        r = self._robot
+        base = r.base.params["motion"]
+        v_base = min(base["max"]["vel_m"], r.base.motor_rad_to_translate(base["trajectory_max"]["vel_r"]))
+        joints = [JointLimits(TRANSLATE, None, None, v_base, "m"),
+                  JointLimits(ROTATE, None, None, r.base.translation_to_rotation(v_base), "rad")]
+        joints += [_limits(name, getattr(r, device), "vel_m", "vel_m", "m") for name, device in PRISMATIC.items()]
+        joints += [_limits(name, motor, "vel", "vel_r", "rad") for name, motor in self._wrist.items()]
+        joints.append(gripper_limits())
+        return RobotDescription("Stretch %s (stretch_body)" % r.params.get("serial_no", "?"), joints,
+                                self._camera.camera_info)
+
+    def describe(self) -> RobotDescription:
+        return self._description
+
+    def _devices(self) -> Dict[str, Any]:
+        """The protocol's joints (but the base and gripper) and their stretch_body devices."""
+        devices = {name: getattr(self._robot, device) for name, device in PRISMATIC.items()}
+        devices.update(self._wrist)
+        return devices
+
+    def joints(self) -> List[float]:
+        status = self._robot.base.status
+        self._odometry.update(status["x"], status["y"], status["theta"])
+        devices = self._devices()
+        return ([self._odometry.travel_m, self._odometry.heading_rad] +
+                [devices[name].status["pos"] for name in JOINTS[2:-1]] + [1.0 if self._gripper_closed else 0.0])
+
+    def homed(self) -> bool:
+        return bool(self._robot.is_homed())
+
+    def runstopped(self) -> bool:
+        return bool(self._robot.pimu.status["runstop_event"])
+
+    # ---- what stretch_body cannot do ------------------------------------------------------------
+
+    def accept(self, trajectory: Trajectory) -> Optional[Refusal]:
+        moves = any(abs(p.q[k] - trajectory.points[0].q[k]) > 1e-9 for p in trajectory.points
+                    for k, name in enumerate(trajectory.joints) if name != GRIPPER_JOINT)
+        if moves and trajectory.duration_s < WAYPOINT_SPACING_S:
+            return bad("trajectory: %.3f s long; stretch_body's waypoint trajectories need points at least %.2f s apart"
+                       % (trajectory.duration_s, WAYPOINT_SPACING_S))
+        keep, why = self._waypoints(trajectory)
+        if keep is None:
+            return bad("trajectory: stretch_body keeps one waypoint per %.2f s, and no such choice stays within "
+                       "%.0f mm / %.3f rad of the screened path: %s" % (WAYPOINT_SPACING_S, PATH_TOLERANCE["m"] * 1e3,
+                                                                       PATH_TOLERANCE["rad"], why))
+        return self._within_current_limits(trajectory) or self._one_base_motion_at_a_time(trajectory, keep)
+
+    def _waypoints(self, trajectory: Trajectory) -> Tuple[Optional[List[int]], str]:
+        """The points to send to stretch_body (choose_waypoints), the gripper unchecked."""
+        units = {j.name: j.unit for j in self._description.joints}
+        tolerances = [PATH_TOLERANCE.get(units.get(n, ""), 0.0) for n in trajectory.joints]
+        if len(trajectory.points) == 1:
+            return [0], ""
+        return choose_waypoints([p.t_s for p in trajectory.points], [p.q for p in trajectory.points], tolerances)
+
+    def _within_current_limits(self, trajectory: Trajectory) -> Optional[Refusal]:
+        """stretch_body clips a goal to its current soft limits (the collision manager's and the
+        user's within the hard ones): a point beyond them is refused, never clipped."""
+        devices = self._devices()
+        for k, name in enumerate(trajectory.joints):
+            if name not in devices:
+                continue
+            lower, upper = devices[name].get_soft_motion_limits()
+            for i, p in enumerate(trajectory.points):
+                if not lower - 1e-9 <= p.q[k] <= upper + 1e-9:
+                    return Refusal(OUT_OF_RANGE, "points[%d] %s: %.6g outside stretch_body's current soft limits "
+                                   "[%.6g, %.6g]" % (i, name, p.q[k], lower, upper))
+        return None
+
+    def _series(self, trajectory: Trajectory, keep: Sequence[int], name: str, q_now: Sequence[float]) -> List[float]:
+        """A joint's positions at the kept points, the first where the joint is."""
+        at = q_now[self._description.index(name)]
+        if name not in trajectory.joints:
+            return [at] * len(keep)
+        k = trajectory.joints.index(name)
+        return [at] + [trajectory.points[i].q[k] for i in keep[1:]]
+
+    def _one_base_motion_at_a_time(self, trajectory: Trajectory, keep: Sequence[int]) -> Optional[Refusal]:
+        q_now = self.joints()
+        translate, rotate = (self._series(trajectory, keep, n, q_now) for n in (TRANSLATE, ROTATE))
+        for a in range(1, len(keep)):
+            dx, dtheta = translate[a] - translate[a - 1], rotate[a] - rotate[a - 1]
+            if abs(dx) > BASE_TRANSLATE_ATOL_M and abs(dtheta) > BASE_ROTATE_ATOL_RAD:
+                return bad("points[%d..%d]: the base translates %.3g m and rotates %.3g rad at once; stretch_body's "
+                           "base trajectory does one or the other" % (keep[a - 1], keep[a], dx, dtheta))
+        return None
+
+    # ---- moving ---------------------------------------------------------------------------------
+
+    def begin(self, trajectory: Trajectory) -> None:
+        r = self._robot
+        r.stop_trajectory()
+        keep, _ = self._waypoints(trajectory)  # accept() refused a trajectory without a choice
+        q_now = self.joints()
+        for device in list(self._devices().values()) + [r.base]:
+            device.trajectory.clear()
+        self._add_joint_waypoints(trajectory, keep, q_now)
+        self._add_base_waypoints(trajectory, keep, q_now)
+        self._changes = gripper_changes(trajectory, self._gripper_closed)
+        self._guarded = self._guarded_events()
+        self._duration_s, self._begin_s, self._stop_reason = trajectory.duration_s, None, None
+        self._active = bool(r.follow_trajectory(move_to_start_point=False))
+        r.push_command()
+        if not self._active:
+            r.stop_trajectory()
+            self._stop_reason = ("stretch_body refused the trajectory (robot.follow_trajectory returned False; "
+                                 "its log says why)")
+
+    def _add_joint_waypoints(self, trajectory: Trajectory, keep: Sequence[int], q_now: Sequence[float]) -> None:
+        for name, device in self._devices().items():
+            xs = self._series(trajectory, keep, name, q_now)
+            if max(xs) - min(xs) > 1e-9:  # a joint held needs no trajectory
+                for i, x in zip(keep, xs):
+                    device.trajectory.add(trajectory.points[i].t_s, x)
+
+    def _add_base_waypoints(self, trajectory: Trajectory, keep: Sequence[int], q_now: Sequence[float]) -> None:
+        poses = base_poses(*(self._series(trajectory, keep, n, q_now) for n in (TRANSLATE, ROTATE)))
+        if any(abs(v) > BASE_HELD for pose in poses for v in pose):
+            for i, (x, y, theta) in zip(keep, poses):
+                self._robot.base.trajectory.add(time=trajectory.points[i].t_s, x=x, y=y, theta=theta)
+
+    def _guarded_events(self) -> Dict[str, int]:
+        r = self._robot
+        motors = {"joint_lift": r.lift.motor, "joint_arm": r.arm.motor,
+                  "the base's left wheel": r.base.left_wheel, "the base's right wheel": r.base.right_wheel}
+        return {name: motor.status["guarded_event"] for name, motor in motors.items()}
+
+    def _guarded_contact(self) -> Optional[str]:
+        hit = [name for name, count in self._guarded_events().items() if count != self._guarded.get(name)]
+        return "guarded contact: %s (stretch_body's contact threshold)" % ", ".join(hit) if hit else None
+
+    def advance(self, now_s: float) -> None:
+        if not self._active:
+            return
+        if self._begin_s is None:
+            self._begin_s = now_s
+        r = self._robot
+        # stretch_body's status threads step only the Dynamixel trajectories; the steppers' next
+        # segments are sent here, as the ROS 2 driver does in its loop.
+        for device in (r.lift, r.arm, r.base):
+            device.update_trajectory()
+        elapsed = now_s - self._begin_s
+        while self._changes and self._changes[0][0] <= elapsed:
+            self._gripper_closed = self._changes.pop(0)[1]
+            r.end_of_arm.pose("stretch_gripper", "close" if self._gripper_closed else "open")
+        contact = self._guarded_contact()
+        if contact is None and elapsed > self._duration_s + FINISH_GRACE_S:
+            contact = "the trajectory had not finished %.0f s after its end" % FINISH_GRACE_S
+        if contact is not None:
+            self.halt(contact)
+            self._stop_reason = contact
+        elif elapsed >= self._duration_s and not r.is_trajectory_active():
+            self._active = False
+
+    def moving(self) -> bool:
+        return self._active
+
+    def halt(self, reason: str) -> None:
+        """As the ROS 2 driver's stop_the_robot, after stopping the waypoint trajectories."""
+        r = self._robot
+        r.stop_trajectory()
+        r.base.set_velocity(0.0, 0.0)
+        r.lift.move_by(0.0)
+        r.arm.move_by(0.0)
+        for motor in WRIST.values():
+            r.end_of_arm.move_by(motor, 0.0)
+        r.push_command()
+        self._active = False
+        self._changes = []
+
+    def stop_reason(self) -> Optional[str]:
+        return self._stop_reason
+
+    def capture_frame(self) -> Tuple[bytes, bytes]:
+        return self._camera.frame()
+
+    # ---- a person at the robot ------------------------------------------------------------------
+
+    def press_runstop(self) -> None:
+        self._robot.pimu.runstop_event_trigger()
+        self._robot.push_command()
+
+    def release_runstop(self) -> None:
+        self._robot.pimu.runstop_event_reset()
+        self._robot.push_command()
+
+    def home(self) -> None:
+        if self._active:
+            raise BridgeError("not while the robot moves")
+        self._robot.home()
+
+    def close(self) -> None:
+        self._camera.stop()
+        self._robot.stop()
