@@ -59,7 +59,7 @@ Json ToJson(const IterationCounts& c) {
 void DrawCurves(const TaskCounts& counts, int iterations, const std::filesystem::path& path) {
   const int w = 380, h = 280, header = 30;
   cv::Mat canvas(header + 2 * h, std::max<int>(1, counts.size()) * w, CV_8UC3, cv::Scalar(255, 255, 255));
-  cv::putText(canvas, "whirl train (live): cost and success per iteration", {10, 21}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
+  cv::putText(canvas, "whirl train (live)", {10, 21}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
               {0, 0, 0}, 1, cv::LINE_AA);
   int col = 0;
   for (const auto& [task, per] : counts) {
