@@ -240,16 +240,6 @@ void RunDetect(const fs::path& camera_path, const std::string& family, double ta
   }
 }
 
-Eigen::Vector3d ParseTriple(const std::string& text, const char* what) {
-  Eigen::Vector3d v;
-  char comma1 = 0, comma2 = 0;
-  std::istringstream in(text);
-  if (!(in >> v.x() >> comma1 >> v.y() >> comma2 >> v.z()) || comma1 != ',' || comma2 != ',') {
-    throw std::invalid_argument(std::string(what) + ": expected three numbers like 10,0,-5; got '" +
-                                text + "'");
-  }
-  return v;
-}
 
 void AddCalibrateSolve(CLI::App& cal, int* exit_code) {
   CLI::App* cmd = cal.add_subcommand(
@@ -425,6 +415,17 @@ void AddCalibrateSynth(CLI::App& cal, int* exit_code) {
 }
 
 }  // namespace
+
+Eigen::Vector3d ParseTriple(const std::string& text, const char* what) {
+  Eigen::Vector3d v;
+  char comma1 = 0, comma2 = 0;
+  std::istringstream in(text);
+  if (!(in >> v.x() >> comma1 >> v.y() >> comma2 >> v.z()) || comma1 != ',' || comma2 != ',') {
+    throw std::invalid_argument(std::string(what) + ": expected three numbers like 10,0,-5; got '" +
+                                text + "'");
+  }
+  return v;
+}
 
 void AddCalibrateCommand(CLI::App& app, int* exit_code) {
   CLI::App* cal = app.add_subcommand(

@@ -5,6 +5,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
 
 namespace whirl::apps {
 
@@ -20,6 +21,8 @@ void AddSimPriorStudyCommand(CLI::App& sim, int* exit_code);
 void AddSimServeCommand(CLI::App& sim, int* exit_code);
 void AddLinkCommands(CLI::App& app, int* exit_code);
 
+/// "10,0,-5" -> three numbers; throws std::invalid_argument naming `what` otherwise.
+Eigen::Vector3d ParseTriple(const std::string& text, const char* what);
 /// The project's Stretch URDF (assets/stretch/stretch.urdf, from the source tree or the working
 /// folder); throws std::invalid_argument when neither has it.
 std::string DefaultStretchUrdf();

@@ -75,10 +75,13 @@ struct ServeOptions {
   bool unhomed = false;
   bool manual_resets = false;
   bool tag_card = false;
+  std::string shift_camera_mm = "0,0,0";
 };
 
 void Serve(const ServeOptions& o) {
-  const sim::Task task = sim::LoadTaskYaml(o.task);
+  sim::Task task = sim::LoadTaskYaml(o.task);
+  // A camera nudged since the kitchen was calibrated (e.g. to test `calibrate check` and the gates).
+  task.X_BC.translation() += ParseTriple(o.shift_camera_mm, "--shift-camera-mm") / 1e3;
   const twin::RobotModel robot = twin::RobotModel::LoadUrdf(task.robot_urdf);
   sim::ServedStretchOptions so;
   so.time_scale = o.time_scale;
@@ -127,6 +130,9 @@ void AddSimServeCommand(CLI::App& sim, int* exit_code) {
                 "As in a real kitchen: the robot stays where it stopped and the kitchen as it was left "
                 "until `reset` on stdin (default: both back at the task's start before every episode)");
   cmd->add_flag("--tag-card", o->tag_card, "The calibration tag on a card on the gripper's camera mount");
+  cmd->add_option("--shift-camera-mm", o->shift_camera_mm,
+                  "Move the camera by dx,dy,dz in B (mm) from where the task puts it: a camera nudged since calibration")
+      ->capture_default_str();
   cmd->callback([=] {
     if (!(o->time_scale > 0)) throw std::invalid_argument("--time-scale must be > 0");
     if (o->state_port < 0 || o->state_port > 65535) throw std::invalid_argument("--state-port must be in 0..65535");

@@ -94,7 +94,7 @@ Eigen::VectorXd LiveSession::BeforeSample(const TaskRobot& task) {
   }
   if (unreset_ != nullptr && unreset_->reset().psi) {
     ScriptedReset(*unreset_);
-  } else if (unreset_ != nullptr || (!asked_ && !task.reset().psi)) {
+  } else if (unreset_ != nullptr || !asked_) {  // a session's first sample: is the kitchen at its start?
     AskOperator(task);
   }
   if (episodes_since_gate_ >= options_.gate_every) {
@@ -181,8 +181,13 @@ void LiveSession::GateScene() {
 
 // The gate's second half: the calibration re-checked live.
 void LiveSession::GateCalibration() {
-  const calibration::CalibrationCheck check =
-      CheckCalibrationLive(robot_, model_, ik_, filter_, calibration_, calibration_file_, options_.check, log_);
+  calibration::CalibrationCheck check;
+  try {
+    check = CheckCalibrationLive(robot_, model_, ik_, filter_, calibration_, calibration_file_, options_.check, log_);
+  } catch (const std::invalid_argument& e) {  // the tag not in view, fewer than 3 frames, another camera
+    throw GateFailed("gate " + std::to_string(gates_) + ": the calibration check could not run: " + e.what() +
+                     "; then whirl train --resume");
+  }
   const std::string text = calibration::DescribeCheck(check, calibration_, options_.check.limits, calibration_file_);
   if (check.verdict != calibration::CheckVerdict::kHolds) {
     throw GateFailed("gate " + std::to_string(gates_) + ": the calibration check did not pass: " + text +

@@ -107,6 +107,39 @@ def records(folder):
         return [json.loads(line) for line in f if line.strip()]
 
 
+def write_exp(work, name, endpoint, task_extra, whirl_yaml):
+    """A live exp.yaml for the drawer, with `task_extra` in its task (a reset, a name)."""
+    with open(os.path.join(work, name), "w") as f:
+        f.write("robot: {kind: stretch, connect: %s}\nkitchen: {calibration: calibration.yaml, gate_every: 4}\n"
+                "tasks:\n  - {name: %s, recording: rec, prior: prior.yaml}\nwhirl: %s\nseed: 3\n"
+                % (endpoint, task_extra, whirl_yaml))
+
+
+def scripted_reset(w, robot, work, ep, psi):
+    with open(os.path.join(work, "whirl1.yaml"), "w") as f:
+        f.write("iterations: 1\nsamples: 2\nelites: 1\ncvae: {epochs: 5}\n")
+    with open(os.path.join(work, "reset_ok.jsonl"), "w") as f:
+        f.write(json.dumps({"psi": psi}) + "\n")  # the prior's Ψ: screened and executed like a sample
+    bad = list(psi)
+    bad[2] = -0.3  # w_interaction under the floor: no IK, the screen refuses it
+    with open(os.path.join(work, "reset_bad.jsonl"), "w") as f:
+        f.write(json.dumps({"psi": bad}) + "\n")
+    write_exp(work, "exp_reset.yaml", ep, "drawer, reset_psi: reset_ok.jsonl", "whirl1.yaml")
+    op = Operator(w("train", "--config", "exp_reset.yaml", "--out", "train_reset"), robot, work)
+    code, out = op.play()
+    assert code == 0 and "the experiment is complete" in out, "train with a scripted reset exited %d" % code
+    assert op.prompts == 1, "the operator was asked %d times with a scripted reset (want once, at the start)" % op.prompts
+    executed = sum(1 for x in records(os.path.join(work, "train_reset")) if x["executed"])
+    resets = out.count("scripted reset of drawer")
+    assert executed == 2 and resets == 1, "%d episodes, %d scripted resets (want 2 and 1)" % (executed, resets)
+    robot.console("reset")
+    write_exp(work, "exp_reset_bad.yaml", ep, "drawer, reset_psi: reset_bad.jsonl", "whirl1.yaml")
+    code, out = Operator(w("train", "--config", "exp_reset_bad.yaml", "--out", "train_reset_bad"), robot, work).play()
+    assert code == 2, "train with a scripted reset the screen refuses exited %d, not 2" % code
+    assert "PAUSED: the scripted reset of drawer fails the screen" in out, out[-1500:]
+    robot.console("reset")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--whirl", required=True)
@@ -191,6 +224,21 @@ def main():
         a_, b_ = first(records(os.path.join(work, "train"))), first(r2)
         assert a_ == b_, "the resumed run's iteration 0 differs from the uninterrupted run's"
         assert sorted({x["index"] for x in r2 if x["iteration"] == 1}) == [0, 1, 2], "iteration 1 incomplete"
+        # 6. A scripted reset, screened like a sample: one that passes runs after each episode (no
+        #    operator asked); one that fails the screen pauses the session, saying so.
+        scripted_reset(w, robot, work, ep, psi)
+        # 7. A camera nudged by 8 mm since the calibration: the first gate's check pauses the session.
+        moved = RobotSide([whirl, "sim", "serve", "--task", task, "--manual-resets", "--tag-card", "--time-scale", "4",
+                           "--shift-camera-mm", "8,0,0"])
+        try:
+            write_exp(work, "exp_moved.yaml", moved.endpoint, "drawer", "whirl1.yaml")
+            code, out = Operator(w("train", "--config", "exp_moved.yaml", "--out", "train_moved"), moved, work).play()
+        finally:
+            moved.stop()
+        assert code == 2, "train with a moved camera exited %d, not 2" % code
+        assert "the calibration check did not pass" in out and "FAILED: the camera has moved" in out, out[-1500:]
+        assert "continue with: whirl train --resume" in out
+        assert not [x for x in records(os.path.join(work, "train_moved")) if x["executed"]], "a sample ran"
         print("live session: passed in %.0f s" % (time.monotonic() - started))
     finally:
         code = robot.stop()

@@ -27,8 +27,9 @@ class Backend(abc.ABC):
 
     @abc.abstractmethod
     def describe(self) -> RobotDescription:
-        """The robot's name, its joints (the gripper last) with limits and maximum speeds, and its
-        camera's camera_info fields. Called once, when the server starts."""
+        """The robot's name, its joints (the gripper last) with limits and maximum speeds, its
+        camera's camera_info fields and, when episode_frame() is smaller than capture_frame(),
+        the camera_info of its frames (episode_camera). Called once, when the server starts."""
 
     def hello_extra(self) -> Dict[str, Any]:
         """Fields a particular robot adds to the hello reply; a real robot none."""
@@ -76,7 +77,12 @@ class Backend(abc.ABC):
     @abc.abstractmethod
     def capture_frame(self) -> Tuple[bytes, bytes]:
         """One frame now: the colour image as PNG and the depth aligned to it as a 16-bit PNG in
-        millimetres (b"": no depth)."""
+        millimetres (b"": no depth), at the size of describe().camera."""
+
+    def episode_frame(self) -> Tuple[bytes, bytes]:
+        """One frame of an episode, as capture_frame() but at the size of describe()'s
+        episode_camera when it has one. Default: capture_frame()."""
+        return self.capture_frame()
 
     # A person at the robot (the console's runstop, release and home).
     @abc.abstractmethod

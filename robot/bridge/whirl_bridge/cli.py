@@ -10,9 +10,14 @@ import time
 from typing import List, Optional
 
 from .backend import Backend, BridgeError
+from .camera import check_episode_scale
 from .console import USAGE, install_signal_handlers, start_console
 from .protocol import DEFAULT_COMMAND_PORT, DEFAULT_STATE_PORT
 from .server import RobotServer, ServerOptions
+
+# The episodes' frames: a quarter of the Stretch's camera (160x120 from 640x480), the size the
+# learner works at; the files backend plays the dataset's PNG files undecoded, at their size.
+EPISODE_SCALE_DEFAULT = {"stretch": 0.25, "files": 1.0}
 
 
 def log_line(line: str) -> None:
@@ -33,7 +38,16 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     ap.add_argument("--keys", default="",
                     help="keys folder (`whirl link keygen`): robot.key_secret, authorized_clients/")
     ap.add_argument("--frame-rate", type=float, default=2.0, help="frames recorded per second during an execute")
+    ap.add_argument("--episode-scale", type=float, metavar="S",
+                    help="record the episodes' frames at S (0 < S <= 1) of the camera's size, the hello's "
+                         "episode_camera; default %g with --backend stretch (640x480 -> 160x120, the learner's "
+                         "size), %g with files (the only value it accepts)"
+                         % (EPISODE_SCALE_DEFAULT["stretch"], EPISODE_SCALE_DEFAULT["files"]))
     ap.add_argument("--self-test", action="store_true", help="move each joint a little and back, test the watchdog")
+    stretch = ap.add_argument_group("the stretch backend")
+    stretch.add_argument("--camera-serial", metavar="SERIAL", default="",
+                         help="the external RealSense's serial number (the robot's own cameras are RealSense "
+                              "devices too); without it the bridge lists the connected ones and stops")
     files = ap.add_argument_group("the files backend")
     files.add_argument("--urdf", help="the robot's URDF (joints, limits, maximum speeds)")
     files.add_argument("--files", help="a calibration dataset folder (`whirl calibrate synth --out DIR`)")
@@ -43,12 +57,28 @@ def parse_args(argv: Optional[List[str]]) -> argparse.Namespace:
     files.add_argument("--contact-at", metavar="JOINT=VALUE", help="a guarded stop where JOINT crosses VALUE")
     args = ap.parse_args(argv)
     _check_backend_options(ap, args)
+    _check_episode_scale(ap, args)
     return args
+
+
+def _check_episode_scale(ap: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """--episode-scale in (0, 1], its backend's default when not given; the files backend only 1."""
+    if args.episode_scale is None:
+        args.episode_scale = EPISODE_SCALE_DEFAULT[args.backend]
+    try:
+        check_episode_scale(args.episode_scale)
+    except BridgeError as e:
+        ap.error(str(e))
+    if args.backend == "files" and args.episode_scale != 1.0:
+        ap.error("--episode-scale %g: the files backend sends the dataset's PNG files as they are, without "
+                 "decoding them, so it accepts only 1" % args.episode_scale)
 
 
 def _check_backend_options(ap: argparse.ArgumentParser, args: argparse.Namespace) -> None:
     if args.backend == "files" and not (args.urdf and args.files):
         ap.error("--backend files needs --urdf URDF and --files DATASET_DIR")
+    if args.backend == "files" and args.camera_serial:
+        ap.error("--camera-serial: only with --backend stretch")
     if args.backend == "stretch":
         given = [o for o, v in (("--urdf", args.urdf), ("--files", args.files), ("--unhomed", args.unhomed),
                                 ("--contact-at", args.contact_at), ("--start-sample", args.start_sample)) if v]
@@ -63,7 +93,7 @@ def make_backend(args: argparse.Namespace) -> Backend:
         return FileBackend(args.urdf, args.files, homed=not args.unhomed, start_sample=args.start_sample,
                            contact=contact)
     from .stretch_backend import StretchBackend
-    return StretchBackend()
+    return StretchBackend(camera_serial=args.camera_serial, episode_scale=args.episode_scale)
 
 
 def _serve(backend: Backend, options: ServerOptions, unhomed: bool) -> None:
@@ -71,9 +101,10 @@ def _serve(backend: Backend, options: ServerOptions, unhomed: bool) -> None:
     quit_event = threading.Event()
     install_signal_handlers(server.submit, quit_event)
     start_console(server.submit, quit_event, log_line)
-    log_line("whirl-bridge: %s on %s (state on port %d, frames at %g Hz%s); %s" % (
-        server.description.name, server.command_endpoint, server.state_port, options.frame_rate_hz,
-        ", not homed" if unhomed else "", USAGE))
+    episodes = server.description.episodes_camera()
+    log_line("whirl-bridge: %s on %s (state on port %d, episode frames %dx%d at %g Hz%s); %s" % (
+        server.description.name, server.command_endpoint, server.state_port, episodes["image_width"],
+        episodes["image_height"], options.frame_rate_hz, ", not homed" if unhomed else "", USAGE))
     try:
         server.run(quit_event)
     except BaseException:

@@ -1,5 +1,5 @@
 """A person at the robot: the bridge's stdin (runstop, release, home, quit) and its signals
-(SIGUSR1 presses the runstop; SIGINT and SIGTERM stop the robot and the bridge), as `whirl sim
+(SIGUSR1 presses the runstop; SIGINT, SIGTERM and SIGHUP stop the robot and the bridge), as `whirl sim
 serve` reads them (apps/link_command.cc).
 """
 
@@ -45,4 +45,5 @@ def install_signal_handlers(submit: Callable[[str], None], quit_event: threading
 
     signal.signal(signal.SIGINT, on_quit)
     signal.signal(signal.SIGTERM, on_quit)
+    signal.signal(signal.SIGHUP, on_quit)  # the terminal (an SSH session) went away: stop, do not die mid-move
     signal.signal(signal.SIGUSR1, on_runstop)

@@ -113,9 +113,10 @@ class RequestHandler:
 
     def hello(self) -> Dict[str, Any]:
         s = self.s
-        # episode_camera: the camera of the episodes' frames; the bridge records them as it captures.
+        # camera: what `capture` returns; episode_camera: the frames of `result` (smaller with
+        # --episode-scale below 1).
         reply = {"robot": s.description.to_json(), "camera": s.description.camera,
-                 "episode_camera": s.description.camera,
+                 "episode_camera": s.description.episodes_camera(),
                  "homed": s.backend.homed(), "runstopped": s.backend.runstopped(),
                  "state_port": s.state_port, "t": s.now()}
         reply.update(s.backend.hello_extra())

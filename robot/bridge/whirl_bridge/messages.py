@@ -43,11 +43,13 @@ def gripper_limits() -> JointLimits:
 
 @dataclass
 class RobotDescription:
-    """What the hello reply says about the robot: its joints (the gripper among them) and the
-    camera's camera_info fields (docs/file-formats.md, camera.yaml)."""
+    """What the hello reply says about the robot: its joints (the gripper among them), the
+    camera's camera_info fields (docs/file-formats.md, camera.yaml) and, when the robot records
+    episodes smaller than it captures, the camera of the episodes' frames (None: `camera`)."""
     name: str
     joints: List[JointLimits]
     camera: Dict[str, Any] = field(default_factory=dict)
+    episode_camera: Optional[Dict[str, Any]] = None
 
     def index(self, joint: str) -> int:
         """The joint's index, or -1."""
@@ -59,8 +61,16 @@ class RobotDescription:
     def names(self) -> List[str]:
         return [j.name for j in self.joints]
 
+    def episodes_camera(self) -> Dict[str, Any]:
+        """The camera_info of the episodes' frames: episode_camera, else the camera's."""
+        return self.camera if self.episode_camera is None else self.episode_camera
+
     def to_json(self) -> Dict[str, Any]:
-        return {"name": self.name, "joints": [j.to_json() for j in self.joints], "camera": self.camera}
+        """As the C++ side's ToJson(RobotDescription): episode_camera only when it is set."""
+        j = {"name": self.name, "joints": [j.to_json() for j in self.joints], "camera": self.camera}
+        if self.episode_camera is not None:
+            j["episode_camera"] = self.episode_camera
+        return j
 
 
 @dataclass

@@ -1,5 +1,6 @@
 """The frames of an episode, recorded at a fixed rate while the robot executes a trajectory, as the
-`result` request returns them (docs/robot-link.md, "Results, as the frames come").
+`result` request returns them (docs/robot-link.md, "Results, as the frames come"), at the size of
+the hello's `episode_camera` (Backend.episode_frame).
 """
 
 from __future__ import annotations
@@ -70,7 +71,7 @@ class EpisodeRecorder:
         e.stop_reason = stop_reason
 
     def _record(self, now_s: float, backend: Backend) -> None:
-        colour, depth = backend.capture_frame()
+        colour, depth = backend.episode_frame()
         e = self.episode
         e.t_s.append(now_s - self._start_s)
         e.q.append(backend.joints())

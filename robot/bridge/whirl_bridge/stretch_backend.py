@@ -34,9 +34,16 @@ run the file backend. In particular unverified:
   - halt: stop_trajectory, base.set_velocity(0, 0), move_by(0) for lift, arm and wrist (the
     gripper keeps its command, so that a held object is not dropped), push_command;
   - `home` on the console runs robot.home() in the server's loop: the link is deaf until it ends;
+  - the camera chosen by its serial number (--camera-serial): the devices listed with
+    rs.context().query_devices() and get_info(camera_info.name / serial_number), then
+    config.enable_device(serial); a failed pipeline.start() caught as RuntimeError;
   - the camera: a D415/D435 at 640x480, 30 Hz, depth aligned to colour, intrinsics of the colour
     stream; inverse Brown-Conrady with non-zero coefficients is refused (not plumb_bob); a frame's
-    PNG encoding (tens of ms) runs in the server's loop at each recorded frame.
+    PNG encoding (tens of ms) runs in the server's loop at each recorded frame and each capture;
+  - the episodes' frames at --episode-scale (0.25: 160x120): cv2.resize with INTER_AREA (colour)
+    and INTER_NEAREST_EXACT, else INTER_NEAREST (depth, in mm) to the size of the scaled
+    camera_info (camera.scaled_camera_info); that the resized images' pixel centres are where
+    that camera_info puts them is NOT verified.
 """
 
 from __future__ import annotations
@@ -45,9 +52,10 @@ import importlib
 import math
 import threading
 import time
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from .backend import Backend, BridgeError
+from .camera import scaled_camera_info
 from .messages import GRIPPER_JOINT, JointLimits, RobotDescription, Trajectory, gripper_limits
 from .png import encode_grey16, encode_rgb8
 from .protocol import OUT_OF_RANGE, Refusal, bad
@@ -181,7 +189,36 @@ def _require(module: str) -> Any:
                           "without one, --backend files" % (module.split(".")[0], e)) from e
 
 
-# ---- the camera ---------------------------------------------------------------------------------
+# ---- the camera ----------------------------------------------------------------------------------
+
+# The robot's own RealSense cameras (the head's D435i; on a Stretch 3 also the gripper's D405) are
+# on the same computer as the external one: the external camera is chosen by its serial number.
+
+def describe_devices(devices: Sequence[Tuple[str, str]]) -> str:
+    """The connected RealSense devices, (name, serial) each, as one line of the error messages."""
+    if not devices:
+        return "none"
+    return ", ".join("%s (serial %s)" % (name, serial) for name, serial in devices)
+
+
+def choose_device(devices: Sequence[Tuple[str, str]], serial: str) -> str:
+    """`serial` when a connected device has it; otherwise a BridgeError listing the devices."""
+    connected = "connected RealSense devices: %s" % describe_devices(devices)
+    if not serial:
+        raise BridgeError("no --camera-serial: the robot's own cameras are RealSense devices too, so the "
+                          "external camera is chosen by its serial number; %s. Pass --camera-serial with "
+                          "the external camera's serial" % connected)
+    if serial not in [s for _, s in devices]:
+        raise BridgeError("--camera-serial %s: no RealSense device with that serial is connected; %s. "
+                          "Pass --camera-serial with the external camera's serial" % (serial, connected))
+    return serial
+
+
+def _connected_devices(rs: Any) -> List[Tuple[str, str]]:
+    """(name, serial) of each RealSense device pyrealsense2 sees now."""
+    return [(dev.get_info(rs.camera_info.name), dev.get_info(rs.camera_info.serial_number))
+            for dev in rs.context().query_devices()]
+
 
 def _camera_info(intrinsics: Any, rs: Any) -> Dict[str, Any]:
     coeffs = [float(c) for c in list(intrinsics.coeffs)[:5]]
@@ -196,18 +233,49 @@ def _camera_info(intrinsics: Any, rs: Any) -> Dict[str, Any]:
             "distortion_coefficients": {"rows": 1, "cols": 5, "data": [0.0] * 5 if zero else coeffs}}
 
 
-class RealSenseCamera:
-    """A D415/D435: colour (BGR8) and depth (Z16) at 640x480 and 30 Hz, depth aligned to colour,
-    the latest pair kept by a thread; frame() encodes it as PNGs (depth in millimetres)."""
+def opencv_for(scale: float, importer: Callable[[str], Any] = importlib.import_module) -> Any:
+    """OpenCV (cv2) when it is importable, else None; a BridgeError when episodes are to be
+    resized (`scale` below 1) and it is missing."""
+    try:
+        return importer("cv2")
+    except ImportError as e:
+        if scale != 1.0:
+            raise BridgeError("--episode-scale %g needs OpenCV (cv2) to resize the episodes' frames (%s): "
+                              "install it (sudo apt install python3-opencv), or pass --episode-scale 1" % (scale, e)) from e
+        return None
 
-    def __init__(self, width: int = 640, height: int = 480, fps: int = 30) -> None:
+
+def nearest_interpolation(cv2: Any) -> int:
+    """OpenCV's nearest-pixel flag for depth: INTER_NEAREST_EXACT (OpenCV >= 4.5) takes the source
+    pixel nearest the destination pixel's centre, as ScaledCamera's (c + 0.5) s - 0.5 assumes;
+    plain INTER_NEAREST takes floor(x / s), 1.5 source pixels off at a quarter's size (OpenCV issue
+    9096). INTER_NEAREST only where the exact one is missing."""
+    return getattr(cv2, "INTER_NEAREST_EXACT", cv2.INTER_NEAREST)
+
+
+def resize_images(cv2: Any, bgr: Any, depth_mm: Any, size: Tuple[int, int]) -> Tuple[Any, Any]:
+    """Colour and depth resized to `size` (width, height): colour by pixel area (cv2.INTER_AREA),
+    depth by the nearest pixel (nearest_interpolation: no depth is invented between a near and a
+    far surface, and 0, no depth, stays 0)."""
+    return (cv2.resize(bgr, size, interpolation=cv2.INTER_AREA),
+            cv2.resize(depth_mm, size, interpolation=nearest_interpolation(cv2)))
+
+
+class RealSenseCamera:
+    """The external D415/D435, chosen by its serial number: colour (BGR8) and depth (Z16) at
+    640x480 and 30 Hz, depth aligned to colour, the latest pair kept by a thread; frame() encodes
+    it as PNGs (depth in millimetres), at the camera's size or resized."""
+
+    def __init__(self, serial: str, cv2: Any = None, width: int = 640, height: int = 480, fps: int = 30) -> None:
         self._np = _require("numpy")
         rs = _require("pyrealsense2")
+        self._cv2 = cv2
         self._pipeline = rs.pipeline()
         config = rs.config()
+        config.enable_device(choose_device(_connected_devices(rs), serial))
         config.enable_stream(rs.stream.color, width, height, rs.format.bgr8, fps)
         config.enable_stream(rs.stream.depth, width, height, rs.format.z16, fps)
-        profile = self._pipeline.start(config)
+        profile = self._start(config, serial)
         self._mm_per_unit = profile.get_device().first_depth_sensor().get_depth_scale() * 1000.0
         self._align = rs.align(rs.stream.color)
         intrinsics = profile.get_stream(rs.stream.color).as_video_stream_profile().get_intrinsics()
@@ -218,6 +286,13 @@ class RealSenseCamera:
         self._thread = threading.Thread(target=self._run, name="realsense", daemon=True)
         self._thread.start()
         self._wait_for_first_frame(FIRST_FRAME_TIMEOUT_S)
+
+    def _start(self, config: Any, serial: str) -> Any:
+        try:
+            return self._pipeline.start(config)
+        except RuntimeError as e:
+            raise BridgeError("RealSense %s: cannot stream colour and depth at 640x480, 30 Hz (%s): is another "
+                              "program streaming from it, or is it on a USB 2 port?" % (serial, e)) from e
 
     def _wait_for_first_frame(self, timeout_s: float) -> None:
         deadline = time.monotonic() + timeout_s
@@ -241,12 +316,15 @@ class RealSenseCamera:
                 with self._lock:
                     self._latest = pair
 
-    def frame(self) -> Tuple[bytes, bytes]:
+    def frame(self, size: Optional[Tuple[int, int]] = None) -> Tuple[bytes, bytes]:
+        """The latest colour and depth as PNGs, resized to `size` (width, height) when given."""
         with self._lock:
             bgr, depth = self._latest  # set before the constructor returned
-        depth_mm = self._np.clip(self._np.rint(depth * self._mm_per_unit), 0, 65535).astype(">u2")
+        depth_mm = self._np.clip(self._np.rint(depth * self._mm_per_unit), 0, 65535).astype(self._np.uint16)
+        if size is not None and size != (bgr.shape[1], bgr.shape[0]):
+            bgr, depth_mm = resize_images(self._cv2, bgr, depth_mm, size)
         h, w = depth_mm.shape
-        return _encode_bgr(bgr), encode_grey16(w, h, depth_mm.tobytes())
+        return _encode_bgr(bgr), encode_grey16(w, h, depth_mm.astype(">u2").tobytes())
 
     def stop(self) -> None:
         self._stop.set()
@@ -270,28 +348,43 @@ def _encode_bgr(bgr: Any) -> bytes:
 
 class StretchBackend(Backend):
     """The Stretch through stretch_body (`robot.startup()` takes its process lock: the ROS 2
-    driver cannot run beside it) and its external camera."""
+    driver cannot run beside it) and its external camera (`camera_serial`), whose episodes' frames
+    are recorded at `episode_scale` of its size. OpenCV and the camera are checked before the
+    robot is started: a wrong serial never touches stretch_body."""
 
-    def __init__(self, camera: Optional[RealSenseCamera] = None) -> None:
-        self._robot = _require("stretch_body.robot").Robot()
-        if not self._robot.startup():
-            raise BridgeError("stretch_body: robot.startup() failed (another program owning the robot? "
-                              "stretch_free_robot_process.py frees it)")
+    def __init__(self, camera_serial: str = "", episode_scale: float = 1.0,
+                 camera: Optional[RealSenseCamera] = None) -> None:
+        cv2 = opencv_for(episode_scale)
+        self._camera = camera or RealSenseCamera(camera_serial, cv2)
+        self._robot: Any = None
         try:
+            self._episode_camera = self._episode_camera_info(episode_scale)
+            self._robot = self._start_robot()
             self._wrist = self._dex_wrist()
-            self._camera = camera or RealSenseCamera()
+            self._description = self._describe()
         except BaseException:
-            self._robot.stop()  # releases stretch_body's process lock
+            self.close()
             raise
         self._odometry = BaseOdometry()
         self._gripper_closed = False
-        self._description = self._describe()
         self._active = False
         self._begin_s: Optional[float] = None
         self._duration_s = 0.0
         self._changes: List[Tuple[float, bool]] = []
         self._guarded: Dict[str, int] = {}
         self._stop_reason: Optional[str] = None
+
+    def _episode_camera_info(self, scale: float) -> Optional[Dict[str, Any]]:
+        """The camera of the episodes' frames (camera.scaled_camera_info), None at scale 1."""
+        return None if scale == 1.0 else scaled_camera_info(self._camera.camera_info, scale)
+
+    @staticmethod
+    def _start_robot() -> Any:
+        robot = _require("stretch_body.robot").Robot()
+        if not robot.startup():
+            raise BridgeError("stretch_body: robot.startup() failed (another program owning the robot? "
+                              "stretch_free_robot_process.py frees it)")
+        return robot
 
     # ---- what the robot is ----------------------------------------------------------------------
 
@@ -314,7 +407,7 @@ class StretchBackend(Backend):
         joints += [_limits(name, motor, "vel", "vel_r", "rad") for name, motor in self._wrist.items()]
         joints.append(gripper_limits())
         return RobotDescription("Stretch %s (stretch_body)" % r.params.get("serial_no", "?"), joints,
-                                self._camera.camera_info)
+                                self._camera.camera_info, self._episode_camera)
 
     def describe(self) -> RobotDescription:
         return self._description
@@ -482,6 +575,11 @@ class StretchBackend(Backend):
     def capture_frame(self) -> Tuple[bytes, bytes]:
         return self._camera.frame()
 
+    def episode_frame(self) -> Tuple[bytes, bytes]:
+        """A frame at the episode camera's size (resized: resize_images), or the camera's."""
+        e = self._episode_camera
+        return self._camera.frame(None if e is None else (e["image_width"], e["image_height"]))
+
     # ---- a person at the robot ------------------------------------------------------------------
 
     def press_runstop(self) -> None:
@@ -498,5 +596,7 @@ class StretchBackend(Backend):
         self._robot.home()
 
     def close(self) -> None:
+        """Stops the camera and stretch_body (which releases its process lock)."""
         self._camera.stop()
-        self._robot.stop()
+        if self._robot is not None:
+            self._robot.stop()

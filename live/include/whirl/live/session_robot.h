@@ -4,8 +4,8 @@
 /// needs between episodes.
 ///   - Before a sample is screened (ReportedPositions): the robot back at the task's start
 ///     posture (a joint move screened against a scene taken then), the kitchen reset after the
-///     last episode — a scripted reset, screened like any sample, or the operator asked: reset
-///     it, then Enter goes on, `s` skips the sample (twin::SampleSkipped), `q` ends the session
+///     last episode — a scripted reset, screened like any sample, or the operator asked (and at
+///     a session's first sample, whether the kitchen is at its start): reset it, then Enter goes on, `s` skips the sample (twin::SampleSkipped), `q` ends the session
 ///     (SessionEnded) — and every `gate_every` episodes, and before the first, a gate: the robot
 ///     homed and not runstopped, a fresh scene (the screen's scene replaced in place, so this
 ///     sample is screened against the reset kitchen), and the calibration re-checked live. A gate
