@@ -15,6 +15,8 @@
 
 #include "commands.h"
 #include "live_commands.h"
+#include "whirl/common/file_io.h"
+#include "whirl/link/twin_wire.h"
 #include "progress.h"
 #include "twin_pictures.h"
 #include "whirl/calibration/camera_model.h"
@@ -123,10 +125,25 @@ struct DryRunArgs {
   int count = 30;
   std::string sigma = "1";
   std::uint64_t seed = 0;
-  std::string out, picture, image, calib, config;
+  std::string out, picture, image, calib, config, wire;
   double clearance = twin::ScreenOptions{}.clearance_m;
   double contact = twin::ScreenOptions{}.contact_radius_m;
 };
+
+// --wire: each passing sample's trajectory as the link would send it (the execute's `trajectory`,
+// docs/robot-link.md), one JSON line per sample: {"index", "trajectory"}.
+void WriteWireTrajectories(const RobotModel& robot, const std::vector<twin::Trajectory>& trajectories,
+                           const std::vector<twin::Verdict>& verdicts, const std::string& path) {
+  std::string lines;
+  int n = 0;
+  for (std::size_t i = 0; i < trajectories.size(); ++i) {
+    if (!verdicts[i].ok) continue;
+    lines += nlohmann::json{{"index", i}, {"trajectory", link::ToJson(link::ToWire(robot, trajectories[i]))}}.dump() + "\n";
+    ++n;
+  }
+  WriteTextFileAtomically(path, lines);
+  std::printf("wrote %s: the %d passing samples' trajectories as the link sends them\n", path.c_str(), n);
+}
 
 // `clearance_given`, `contact_given`: the flags were on the command line (they override the
 // config's values; without a config they are the defaults).
@@ -174,6 +191,7 @@ void RunDryRun(const DryRunArgs& a, bool clearance_given, bool contact_given) {
     if (!f) throw std::runtime_error(a.out + ": cannot write");
     f << lines;
   }
+  if (!a.wire.empty()) WriteWireTrajectories(robot, trajectories, verdicts, a.wire);
   std::printf("summary: %zu samples:", psis.size());
   for (const auto& [reason, n] : by_reason) std::printf("  %s %d", reason.c_str(), n);
   std::printf("\nwrote %s\n", a.out.c_str());
@@ -322,6 +340,7 @@ void AddDryRunCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--clearance", o->clearance, "Scene clearance (m); overrides the config")->capture_default_str();
   cmd->add_option("--contact-radius", o->contact, "Contact zone radius (m); overrides the config")->capture_default_str();
   cmd->add_option("--out", o->out, "verdicts.jsonl")->required();
+  cmd->add_option("--wire", o->wire, "Also write the passing samples' trajectories as the link sends them (JSON lines)");
   cmd->add_option("--picture", o->picture, "Folder for PNGs: top-down view, and the camera view with --image and --calibration");
   cmd->add_option("--image", o->image, "Camera image to draw the trajectories on")->check(CLI::ExistingFile);
   cmd->add_option("--calibration", o->calib, "calibration.yaml (X_BC, intrinsics) for the camera view")->check(CLI::ExistingFile);

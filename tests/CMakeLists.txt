@@ -24,6 +24,7 @@ add_test(NAME structure.module_rule
 
 # One test binary per module; one source file per library source file.
 add_executable(common_tests
+  common/file_io_test.cc
   common/json_lines_test.cc
   common/pose_test.cc
   common/statistics_test.cc
@@ -90,6 +91,13 @@ add_test(NAME bridge.unit
 add_test(NAME bridge.conformance
          COMMAND ${WHIRL_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/robot/bridge/tests/run_conformance.py $<TARGET_FILE:whirl>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_executable(live_tests
+  live/calibration_capture_test.cc
+  live/camera_match_test.cc
+)
+target_link_libraries(live_tests PRIVATE whirl::live GTest::gtest_main)
+target_compile_definitions(live_tests PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(live_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 # A whole live session through the link against the simulated Stretch (tests/live/live_session.py):
 # capture, solve, check, scene, record, detect, prior, train for 2 iterations with the operator's
 # resets scripted, then Ctrl-C mid-episode and --resume; and the live commands' bad input.

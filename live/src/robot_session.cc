@@ -94,7 +94,10 @@ void MoveTo(link::LinkRobot& robot, const twin::RobotModel& model, const twin::S
             const std::string& what) {
   const Eigen::VectorXd q_from = PostureNow(robot);
   twin::Verdict verdict;
-  const auto screened = filter.Check(twin::MakeJointMove(model, ik, q_from, q_target, options.trajectory), &verdict);
+  const twin::Trajectory move = options.leave_contact
+                                    ? twin::MakeReturnMove(model, ik, q_from, q_target, options.trajectory)
+                                    : twin::MakeJointMove(model, ik, q_from, q_target, options.trajectory);
+  const auto screened = filter.Check(move, &verdict);
   if (!screened) throw MoveRefused(what + " fails the twin's screen: " + DescribeVerdict(verdict));
   const twin::RobotVideo video = robot.Execute(*screened, 0);
   if (video.stopped) throw MoveRefused(what + ": the robot stopped: " + video.stop_reason);

@@ -85,8 +85,10 @@ Eigen::VectorXd LiveSession::BeforeSample(const TaskRobot& task) {
   if ((PostureNow(robot_) - task.q_start()).cwiseAbs().maxCoeff() > options_.start_tolerance) {
     Log("the robot back to " + task.task() + "'s start posture");
     RefreshScene();
+    MoveOptions back = options_.move;
+    back.leave_contact = true;  // it may have stopped touching the handle: leave it first
     try {
-      MoveTo(robot_, model_, ik_, filter_, task.q_start(), options_.move, "the move to " + task.task() + "'s start");
+      MoveTo(robot_, model_, ik_, filter_, task.q_start(), back, "the move to " + task.task() + "'s start");
     } catch (const MoveRefused& e) {
       throw GateFailed(std::string(e.what()) + ": move the robot to the start by hand (or clear the way), then "
                        "whirl train --resume");

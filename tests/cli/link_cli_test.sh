@@ -23,4 +23,23 @@ expect_code 2 "serve at time scale 0" -- timeout 60 "$whirl" sim serve --task "$
 expect_text "$work/err" "--time-scale must be > 0" "time scale refused"
 expect_code 2 "serve a missing task" -- timeout 60 "$whirl" sim serve --task "$work/none.yaml" </dev/null
 
+# The live commands (docs/live-training.md): what they need, named before anything connects.
+expect_code 2 "check with neither frames nor a robot" -- "$whirl" calibrate check --calibration "$task"
+expect_text "$work/err" "calibrate check needs --dataset DIR or --connect tcp://HOST:PORT" "check's source named"
+expect_code 2 "scene with neither a cloud nor a robot" -- "$whirl" scene --out "$work/s.pcd"
+expect_text "$work/err" "scene needs --cloud FILE or --connect tcp://HOST:PORT" "scene's source named"
+expect_code 2 "live scene without a calibration" -- "$whirl" scene --connect tcp://127.0.0.1:1 --out "$work/s.pcd"
+expect_text "$work/err" "scene --connect needs --calibration calibration.yaml" "calibration asked for"
+expect_code 2 "record from a non-tcp endpoint" -- "$whirl" record --connect ipc://robot --out "$work/rec"
+expect_text "$work/err" "--connect ipc://robot: not tcp://HOST:PORT" "endpoint refused"
+[ ! -e "$work/rec" ] || fail "record wrote a folder it could not fill"
+mkdir -p "$work/live"
+printf 'robot: {kind: stretch, connect: tcp://127.0.0.1:1}\nkitchen: {calibration: %s, gate_every: 0}\ntasks: []\n' "$task" > "$work/live/exp.yaml"
+expect_code 2 "a live experiment with gate_every 0" -- "$whirl" train --config "$work/live/exp.yaml" --out "$work/live/run"
+expect_text "$work/err" "exp.yaml: field 'kitchen' gate_every must be >= 1" "gate_every refused by name"
+printf 'robot: {kind: stretch, connect: tcp://127.0.0.1:1}\nkitchen: {calibration: %s, gates: 3}\ntasks: []\n' "$task" > "$work/live/exp.yaml"
+expect_code 2 "a live experiment with an unknown key" -- "$whirl" train --config "$work/live/exp.yaml" --out "$work/live/run"
+expect_text "$work/err" "unknown field 'kitchen.gates'" "unknown key named"
+[ ! -e "$work/live/run" ] || fail "train made a run folder for a refused experiment"
+
 finish cli.link

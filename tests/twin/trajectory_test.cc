@@ -1,5 +1,7 @@
 #include "whirl/twin/trajectory.h"
 
+#include "whirl/twin/screen.h"
+
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -113,6 +115,58 @@ TEST(TrajectoryTest, DeterministicAndValidated) {
   EXPECT_THROW(MakeTrajectory(f.robot, f.ik, f.q_start, f.DrawerPull(), bad), std::invalid_argument);
   EXPECT_THROW(MakeTrajectory(f.robot, f.ik, Eigen::VectorXd::Zero(2), f.DrawerPull()),
                std::invalid_argument);
+}
+
+TEST(JointMoveTest, GoesFromOnePostureToTheOtherWithinTheStepLimitsAndSpeeds) {
+  Fixture f;
+  Eigen::VectorXd to = f.q_start;
+  to[f.robot.joints()[f.robot.JointIndex("joint_lift")].q_index] += 0.1;
+  to[f.robot.joints()[f.robot.JointIndex("joint_wrist_yaw")].q_index] += 0.5;
+  const TrajectoryOptions options;
+  const Trajectory t = MakeJointMove(f.robot, f.ik, f.q_start, to, options);
+  ASSERT_GE(t.steps.size(), 2u);
+  EXPECT_EQ(t.steps.front().q, f.q_start);
+  EXPECT_TRUE(t.steps.back().q.isApprox(to, 1e-12));
+  const Eigen::VectorXd speeds = DefaultSpeeds(f.robot, options);
+  for (std::size_t k = 1; k < t.steps.size(); ++k) {
+    const Eigen::VectorXd dq = t.steps[k].q - t.steps[k - 1].q;
+    const double dt = t.steps[k].t_s - t.steps[k - 1].t_s;
+    ASSERT_GT(dt, 0.0);
+    EXPECT_LE(dq.cwiseAbs().maxCoeff(), options.max_step_rad + 1e-12);  // 2 degrees
+    EXPECT_LE(std::abs(dq[f.robot.joints()[f.robot.JointIndex("joint_lift")].q_index]), options.max_step_m + 1e-12);
+    for (int i = 0; i < dq.size(); ++i) EXPECT_LE(std::abs(dq[i]) / dt, speeds[i] * (1 + 1e-9)) << i;
+    EXPECT_FALSE(t.steps[k].gripper_closed);
+    EXPECT_FALSE(t.steps[k].contact_allowed);
+  }
+  EXPECT_THROW(MakeJointMove(f.robot, f.ik, f.q_start, Eigen::VectorXd::Zero(3), options), std::invalid_argument);
+}
+
+TEST(ReturnMoveTest, LeavesWhatTheGripperTouchesFirstThenGoesBack) {
+  Fixture f;
+  // Stopped with the arm out and a fingertip on something (a guarded stop at a handle).
+  Eigen::VectorXd stopped = f.q_start;
+  stopped[f.robot.joints()[f.robot.JointIndex("joint_arm")].q_index] = 0.3;
+  const Eigen::Vector3d g = f.ik.GraspOf(stopped).p_BG;
+  // At a fingertip: the open fingers' tips are 4.5 cm either side of G along the closing axis (x of G).
+  const Eigen::Vector3d x_G = f.robot.ForwardKinematics(stopped)[f.ik.grasp_link()].linear().col(0);
+  const Scene scene = Scene::FromPoints({(g + 0.045 * x_G).cast<float>()}, {});
+  const Screen screen(f.robot, scene);
+  const Trajectory plain = MakeJointMove(f.robot, f.ik, stopped, f.q_start);
+  const Trajectory back = MakeReturnMove(f.robot, f.ik, stopped, f.q_start);
+  EXPECT_EQ(screen.Check(plain).reason, "scene_collision");  // no contact zone: refused where it stands
+  const Verdict v = screen.Check(back);
+  EXPECT_TRUE(v.ok) << v.reason << " " << v.link << " " << v.detail;
+  // The leaving part: the gripper open, the arm in by 10 cm, contact allowed; then no contact.
+  const int arm = f.robot.joints()[f.robot.JointIndex("joint_arm")].q_index;
+  ASSERT_GE(back.steps.size(), 3u);
+  EXPECT_TRUE(back.w_interaction.isApprox(g, 1e-12));
+  std::size_t k = 0;
+  while (k < back.steps.size() && back.steps[k].contact_allowed) ++k;
+  ASSERT_GT(k, 1u);
+  EXPECT_NEAR(back.steps[k - 1].q[arm], 0.2, 1e-9);
+  for (std::size_t i = k; i < back.steps.size(); ++i) EXPECT_FALSE(back.steps[i].contact_allowed) << i;
+  for (const TrajectoryStep& s : back.steps) EXPECT_FALSE(s.gripper_closed);
+  EXPECT_TRUE(back.steps.back().q.isApprox(f.q_start, 1e-12));
 }
 
 TEST(PsiTest, FromVectorNamesTheProblem) {

@@ -52,7 +52,7 @@ struct Builder {
 
   // Joint-space interpolation, subdivided to the step limits.
   void JointMove(const Eigen::VectorXd& from, const Eigen::VectorXd& to, Segment segment,
-                 bool closed) {
+                 bool closed, bool contact = false) {
     const Eigen::VectorXd d = to - from;
     double n = (Grasp(to) - Grasp(from)).norm() / options.max_step_m;
     for (int i = 0; i < d.size(); ++i) {
@@ -61,7 +61,7 @@ struct Builder {
     const int steps = std::max(1, static_cast<int>(std::ceil(n - 1e-9)));
     for (int k = 1; k <= steps; ++k) {
       const Eigen::VectorXd q = from + d * (static_cast<double>(k) / steps);
-      Push(q, segment, closed, Grasp(q), false);
+      Push(q, segment, closed, Grasp(q), contact);
     }
   }
 
@@ -131,8 +131,9 @@ Builder MakeBuilder(const RobotModel& model, const StretchIk& ik, const Trajecto
 }
 }  // namespace
 
-Trajectory MakeJointMove(const RobotModel& model, const StretchIk& ik, const Eigen::VectorXd& from,
-                         const Eigen::VectorXd& to, const TrajectoryOptions& options) {
+namespace {
+void CheckMove(const RobotModel& model, const Eigen::VectorXd& from, const Eigen::VectorXd& to,
+               const TrajectoryOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument("trajectory options: " + why);
   if (from.size() != model.num_positions() || to.size() != model.num_positions()) {
@@ -140,9 +141,33 @@ Trajectory MakeJointMove(const RobotModel& model, const StretchIk& ik, const Eig
                                 std::to_string(to.size()) + " positions, the model has " +
                                 std::to_string(model.num_positions()));
   }
+}
+}  // namespace
+
+Trajectory MakeJointMove(const RobotModel& model, const StretchIk& ik, const Eigen::VectorXd& from,
+                         const Eigen::VectorXd& to, const TrajectoryOptions& options) {
+  CheckMove(model, from, to, options);
   Builder b = MakeBuilder(model, ik, options);
   b.Push(from, Segment::kToPreContact, false, b.Grasp(from), false);
   b.JointMove(from, to, Segment::kToPreContact, false);
+  return std::move(b.out);
+}
+
+Trajectory MakeReturnMove(const RobotModel& model, const StretchIk& ik, const Eigen::VectorXd& from,
+                          const Eigen::VectorXd& to, const TrajectoryOptions& options) {
+  CheckMove(model, from, to, options);
+  Builder b = MakeBuilder(model, ik, options);
+  b.out.w_interaction = b.Grasp(from);
+  b.Push(from, Segment::kRetract, false, b.out.w_interaction, true);
+  // Leave: the arm in by up to retract_m (never past the target's arm), the gripper open, the
+  // contact zone around where the gripper stopped.
+  Eigen::VectorXd out = from;
+  for (int k : b.q_arm) {
+    const double in = std::max(to[k], from[k] - options.retract_m / static_cast<double>(b.q_arm.size()));
+    out[k] = std::min(from[k], in);
+  }
+  b.JointMove(from, out, Segment::kRetract, false, /*contact=*/true);
+  b.JointMove(out, to, Segment::kToPreContact, false);
   return std::move(b.out);
 }
 

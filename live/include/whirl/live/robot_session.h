@@ -52,6 +52,8 @@ struct MoveOptions {
   twin::TrajectoryOptions trajectory;
   /// Where the move must end: within this of the target (m for prismatic, rad for revolute).
   double arrival_tolerance = 0.02;
+  /// The robot may have stopped touching something: leave first (twin::MakeReturnMove).
+  bool leave_contact = false;
 };
 
 /// Moves the robot from where it is to `q_target` by a joint move (twin::MakeJointMove) that the

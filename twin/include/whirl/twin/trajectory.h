@@ -85,6 +85,13 @@ Trajectory MakeTrajectory(const RobotModel& model, const StretchIk& ik,
 Trajectory MakeJointMove(const RobotModel& model, const StretchIk& ik, const Eigen::VectorXd& from,
                          const Eigen::VectorXd& to, const TrajectoryOptions& options = {});
 
+/// Back from where the robot stopped, perhaps touching something (a guarded stop at a handle): the
+/// gripper opens and the arm comes in by up to `retract_m` (not past `to`'s arm) with the contact
+/// zone around where the gripper stopped — what a sample's own retract is allowed — then a joint
+/// move to `to`. Screened like any trajectory.
+Trajectory MakeReturnMove(const RobotModel& model, const StretchIk& ik, const Eigen::VectorXd& from,
+                          const Eigen::VectorXd& to, const TrajectoryOptions& options = {});
+
 /// The speeds TrajectoryOptions gives each configuration position (m/s, rad/s).
 Eigen::VectorXd DefaultSpeeds(const RobotModel& model, const TrajectoryOptions& options);
 
