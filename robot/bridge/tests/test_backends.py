@@ -20,7 +20,8 @@ from whirl_bridge.backend import BridgeError  # noqa: E402
 from whirl_bridge.dataset import read_camera_yaml, read_samples  # noqa: E402
 from whirl_bridge.file_backend import FileBackend, parse_contact  # noqa: E402
 from whirl_bridge.messages import RobotDescription, gripper_limits, parse_trajectory  # noqa: E402
-from whirl_bridge.stretch_backend import BaseOdometry, base_poses, choose_waypoints, gripper_changes  # noqa: E402
+from whirl_bridge.stretch_backend import (BaseOdometry, base_poses, choose_waypoints, gripper_changes,  # noqa: E402
+                                          waypoint_times, warp_time)  # noqa: E402
 from whirl_bridge.urdf import read_urdf_joints  # noqa: E402
 
 STRETCH_URDF = os.path.join(HERE, "..", "..", "..", "assets", "stretch", "stretch.urdf")
@@ -186,33 +187,40 @@ class PngTest(unittest.TestCase):
 
 
 class StretchHelpersTest(unittest.TestCase):
-    def test_waypoints_far_enough_apart_for_stretch_body(self):
+    def test_a_straight_line_is_sent_as_one_segment(self):
         times = [0.1 * i for i in range(31)]  # 3 s in 0.1 s steps along a straight line
         qs = [[0.01 * i, 0.0] for i in range(31)]
-        keep, why = choose_waypoints(times, qs, [0.005, 0.01], 0.85)
-        self.assertEqual(keep, [0, 30], why)  # all on the line: the last is reached at once
-        self.assertTrue(all(times[b] - times[a] >= 0.85 for a, b in zip(keep, keep[1:])))
+        self.assertEqual(choose_waypoints(times, qs, [0.005, 0.01]), [0, 30])
 
-    def test_waypoints_keep_the_corners(self):
+    def test_the_corners_are_kept(self):
         # Out and back in 2 s: the corner at 1 s must be kept, or the path is cut by 10 cm.
         times = [0.1 * i for i in range(21)]
         qs = [[0.01 * min(i, 20 - i)] for i in range(21)]
-        keep, why = choose_waypoints(times, qs, [0.005], 0.85)
-        self.assertEqual(keep, [0, 10, 20], why)
+        self.assertEqual(choose_waypoints(times, qs, [0.005]), [0, 10, 20])
 
-    def test_waypoints_refused_when_corners_are_too_close(self):
-        # A 4 cm zig-zag every 0.3 s cannot be followed with waypoints 0.85 s apart.
+    def test_close_corners_are_kept_and_their_intervals_stretched(self):
+        # A 4 cm zig-zag every 0.3 s: every corner is sent, each interval stretched to 0.85 s.
         times = [0.1 * i for i in range(31)]
-        qs = [[0.04 if (i // 3) % 2 else 0.0] for i in range(31)]
-        keep, why = choose_waypoints(times, qs, [0.005], 0.85)
-        self.assertIsNone(keep)
-        self.assertIn("times the tolerance", why)
+        qs = [[0.04 * (min(i % 6, 6 - i % 6) / 3.0)] for i in range(31)]
+        keep = choose_waypoints(times, qs, [0.005])
+        self.assertEqual(keep, [0, 3, 6, 9, 12, 15, 18, 21, 24, 27, 30])
+        at = waypoint_times(times, keep, 0.85)
+        self.assertEqual(len(at), len(keep))
+        self.assertTrue(all(b - a >= 0.85 - 1e-12 for a, b in zip(at, at[1:])))
+        self.assertAlmostEqual(at[-1], 10 * 0.85)
+        # Intervals already longer than the spacing keep their own length.
+        self.assertEqual(waypoint_times([0.0, 2.0, 2.1], [0, 1, 2], 0.85), [0.0, 2.0, 2.85])
 
-    def test_waypoints_ignore_the_gripper(self):
+    def test_times_between_the_points_sent_are_stretched_with_them(self):
+        before, after = [0.0, 0.3, 2.0], [0.0, 0.85, 2.55]
+        self.assertAlmostEqual(warp_time(0.15, before, after), 0.425)  # half way through the first
+        self.assertAlmostEqual(warp_time(1.15, before, after), 1.7)
+        self.assertAlmostEqual(warp_time(2.5, before, after), 3.05)  # after the end: as long again
+
+    def test_the_gripper_is_not_a_corner(self):
         times = [0.0, 0.5, 1.0, 1.5, 2.0]
         qs = [[0.0, 0.0], [0.0, 1.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]]
-        keep, why = choose_waypoints(times, qs, [0.005, 0.0], 0.85)
-        self.assertEqual(keep, [0, 4], why)
+        self.assertEqual(choose_waypoints(times, qs, [0.005, 0.0]), [0, 4])
 
     def test_base_poses_follow_the_heading(self):
         poses = base_poses([0.0, 0.0, 1.0], [0.0, math.pi / 2, math.pi / 2])

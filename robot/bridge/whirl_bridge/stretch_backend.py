@@ -18,10 +18,10 @@ run the file backend. In particular unverified:
     server's 5 ms loop while stretch_body's status thread reads them, as the ROS 2 driver does;
   - that the wrist joints' stretch_body radians have the URDF's signs and zeros, and the gripper
     mapping (0 open -> pose 'open', 1 closed -> pose 'close', -100 pct; the reading is the command);
-  - waypoints: stretch_body drops a waypoint within 0.8 s of another
-    (trajectories.WAYPOINT_ISCLOSE_ATOL), so only points >= 0.85 s apart are sent
-    (choose_waypoints), chosen so that every point dropped lies within 5 mm / 0.01 rad of the
-    straight line between the points sent, and a trajectory with no such choice is refused; that
+  - waypoints: the points sent (choose_waypoints) are the screened path's corners, every point
+    dropped within 5 mm / 0.01 rad of the straight line between those sent; stretch_body drops a
+    waypoint within 0.8 s of another (trajectories.WAYPOINT_ISCLOSE_ATOL), so an interval shorter
+    than 0.85 s is stretched to 0.85 s (waypoint_times: the same path, slower); that
     stretch_body's interpolation between waypoints (splines for the steppers) stays that close to
     the straight line is NOT verified;
   - the first waypoint replaced by the joint's reading (stretch_body refuses a start farther than
@@ -94,32 +94,42 @@ def chord_deviation(times: Sequence[float], qs: Sequence[Sequence[float]], toler
     return worst, at, joint
 
 
-def choose_waypoints(times: Sequence[float], qs: Sequence[Sequence[float]], tolerances: Sequence[float],
-                     spacing_s: float = WAYPOINT_SPACING_S) -> Tuple[Optional[List[int]], str]:
-    """Indices of the points to send, each at least `spacing_s` after the one before (stretch_body
-    drops a waypoint closer than 0.8 s to another), such that every point dropped lies within
-    `tolerances` (per joint; 0: unchecked) of the straight line between the kept points around it.
-    From each kept point the farthest such point is kept (the last must stay reachable).
-    Returns (indices, "") or (None, why) when no choice keeps the path within tolerance."""
+def choose_waypoints(times: Sequence[float], qs: Sequence[Sequence[float]], tolerances: Sequence[float]) -> List[int]:
+    """Indices of the points to send: from each kept point the farthest later point such that
+    every point between lies within `tolerances` (per joint; 0: unchecked, the gripper) of the
+    straight line in time between the two; the first and the last always. The corners of the
+    screened path are kept, its straight stretches sent as one segment."""
     last = len(times) - 1
     keep = [0]
     while keep[-1] != last:
         a = keep[-1]
-        best, why = None, ""
-        for b in range(last, a, -1):
-            if times[b] - times[a] < spacing_s or (b != last and times[last] - times[b] < spacing_s):
-                continue
-            worst, at, joint = chord_deviation(times, qs, tolerances, a, b)
-            if worst <= 1.0:
-                best = b
-                break
-            if not why:
-                why = "point %d is %.1f times the tolerance off the line from point %d to %d (joint %d)" % (
-                    at, worst, a, b, joint)
-        if best is None:
-            return None, why or "the points after %d are closer than %.2f s to it and to the last" % (a, spacing_s)
-        keep.append(best)
-    return keep, ""
+        b = last
+        while b > a + 1 and chord_deviation(times, qs, tolerances, a, b)[0] > 1.0:
+            b -= 1
+        keep.append(b)
+    return keep
+
+
+def waypoint_times(times: Sequence[float], keep: Sequence[int], spacing_s: float = WAYPOINT_SPACING_S) -> List[float]:
+    """When to send the kept points: at the trajectory's own times, each interval stretched to at
+    least `spacing_s` (stretch_body drops a waypoint closer than 0.8 s to another). The path is
+    the same; where its corners were close the robot moves slower than the trajectory asked."""
+    out = [0.0]
+    for a, b in zip(keep, keep[1:]):
+        out.append(out[-1] + max(times[b] - times[a], spacing_s))
+    return out
+
+
+def warp_time(t: float, before: Sequence[float], after: Sequence[float]) -> float:
+    """A time of the trajectory (`before`: the kept points' own times) on the stretched timeline
+    (`after`: waypoint_times), linear between the kept points."""
+    if t <= before[0]:
+        return after[0] + (t - before[0])
+    for k in range(1, len(before)):
+        if t <= before[k]:
+            f = (t - before[k - 1]) / (before[k] - before[k - 1]) if before[k] > before[k - 1] else 1.0
+            return after[k - 1] + f * (after[k] - after[k - 1])
+    return after[-1] + (t - before[-1])
 
 
 def base_poses(translate: Sequence[float], rotate: Sequence[float]) -> List[Tuple[float, float, float]]:
@@ -434,24 +444,13 @@ class StretchBackend(Backend):
     # ---- what stretch_body cannot do ------------------------------------------------------------
 
     def accept(self, trajectory: Trajectory) -> Optional[Refusal]:
-        moves = any(abs(p.q[k] - trajectory.points[0].q[k]) > 1e-9 for p in trajectory.points
-                    for k, name in enumerate(trajectory.joints) if name != GRIPPER_JOINT)
-        if moves and trajectory.duration_s < WAYPOINT_SPACING_S:
-            return bad("trajectory: %.3f s long; stretch_body's waypoint trajectories need points at least %.2f s apart"
-                       % (trajectory.duration_s, WAYPOINT_SPACING_S))
-        keep, why = self._waypoints(trajectory)
-        if keep is None:
-            return bad("trajectory: stretch_body keeps one waypoint per %.2f s, and no such choice stays within "
-                       "%.0f mm / %.3f rad of the screened path: %s" % (WAYPOINT_SPACING_S, PATH_TOLERANCE["m"] * 1e3,
-                                                                       PATH_TOLERANCE["rad"], why))
+        keep = self._waypoints(trajectory)
         return self._within_current_limits(trajectory) or self._one_base_motion_at_a_time(trajectory, keep)
 
-    def _waypoints(self, trajectory: Trajectory) -> Tuple[Optional[List[int]], str]:
+    def _waypoints(self, trajectory: Trajectory) -> List[int]:
         """The points to send to stretch_body (choose_waypoints), the gripper unchecked."""
         units = {j.name: j.unit for j in self._description.joints}
         tolerances = [PATH_TOLERANCE.get(units.get(n, ""), 0.0) for n in trajectory.joints]
-        if len(trajectory.points) == 1:
-            return [0], ""
         return choose_waypoints([p.t_s for p in trajectory.points], [p.q for p in trajectory.points], tolerances)
 
     def _within_current_limits(self, trajectory: Trajectory) -> Optional[Refusal]:
@@ -491,15 +490,17 @@ class StretchBackend(Backend):
     def begin(self, trajectory: Trajectory) -> None:
         r = self._robot
         r.stop_trajectory()
-        keep, _ = self._waypoints(trajectory)  # accept() refused a trajectory without a choice
+        keep = self._waypoints(trajectory)
+        before = [trajectory.points[i].t_s for i in keep]
+        at = waypoint_times([p.t_s for p in trajectory.points], keep)
         q_now = self.joints()
         for device in list(self._devices().values()) + [r.base]:
             device.trajectory.clear()
-        self._add_joint_waypoints(trajectory, keep, q_now)
-        self._add_base_waypoints(trajectory, keep, q_now)
-        self._changes = gripper_changes(trajectory, self._gripper_closed)
+        self._add_joint_waypoints(trajectory, keep, at, q_now)
+        self._add_base_waypoints(trajectory, keep, at, q_now)
+        self._changes = [(warp_time(t, before, at), closed) for t, closed in gripper_changes(trajectory, self._gripper_closed)]
         self._guarded = self._guarded_events()
-        self._duration_s, self._begin_s, self._stop_reason = trajectory.duration_s, None, None
+        self._duration_s, self._begin_s, self._stop_reason = at[-1], None, None
         self._active = bool(r.follow_trajectory(move_to_start_point=False))
         r.push_command()
         if not self._active:
@@ -507,18 +508,20 @@ class StretchBackend(Backend):
             self._stop_reason = ("stretch_body refused the trajectory (robot.follow_trajectory returned False; "
                                  "its log says why)")
 
-    def _add_joint_waypoints(self, trajectory: Trajectory, keep: Sequence[int], q_now: Sequence[float]) -> None:
+    def _add_joint_waypoints(self, trajectory: Trajectory, keep: Sequence[int], at: Sequence[float],
+                             q_now: Sequence[float]) -> None:
         for name, device in self._devices().items():
             xs = self._series(trajectory, keep, name, q_now)
             if max(xs) - min(xs) > 1e-9:  # a joint held needs no trajectory
-                for i, x in zip(keep, xs):
-                    device.trajectory.add(trajectory.points[i].t_s, x)
+                for t, x in zip(at, xs):
+                    device.trajectory.add(t, x)
 
-    def _add_base_waypoints(self, trajectory: Trajectory, keep: Sequence[int], q_now: Sequence[float]) -> None:
+    def _add_base_waypoints(self, trajectory: Trajectory, keep: Sequence[int], at: Sequence[float],
+                            q_now: Sequence[float]) -> None:
         poses = base_poses(*(self._series(trajectory, keep, n, q_now) for n in (TRANSLATE, ROTATE)))
         if any(abs(v) > BASE_HELD for pose in poses for v in pose):
-            for i, (x, y, theta) in zip(keep, poses):
-                self._robot.base.trajectory.add(time=trajectory.points[i].t_s, x=x, y=y, theta=theta)
+            for t, (x, y, theta) in zip(at, poses):
+                self._robot.base.trajectory.add(time=t, x=x, y=y, theta=theta)
 
     def _guarded_events(self) -> Dict[str, int]:
         r = self._robot
