@@ -78,8 +78,8 @@ live::LiveTaskSpec ReadTask(const YAML::Node& v, const YamlFields& r, const std:
   r.RequireMap(v, where);
   live::LiveTaskSpec t;
   for (const auto& kv : v) {
-    const std::string key = where + "." + r.Key(kv.first, where);
-    const std::string name = kv.first.as<std::string>();
+    const std::string name = r.Key(kv.first, where);
+    const std::string key = where + "." + name;
     const YAML::Node& x = kv.second;
     if (name == "name") t.name = r.String(x, key);
     else if (name == "recording") t.recording = fs::absolute(r.ResolvePath(x, key));

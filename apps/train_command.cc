@@ -55,7 +55,7 @@ RobotChoice ReadRobotChoice(const YAML::Node& v, const YamlFields& r) {
     c.kind = r.String(v, "robot");
   } else if (v.IsMap()) {
     for (const auto& kv : v) {
-      const std::string key = "robot." + kv.first.as<std::string>();
+      const std::string key = "robot." + r.Key(kv.first, "robot");
       if (key == "robot.kind") {
         c.kind = r.String(kv.second, key);
       } else if (key == "robot.connect") {
@@ -95,7 +95,7 @@ Experiment LoadExperimentYaml(const fs::path& path) {
   Experiment e;
   bool has_tasks = false;
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = r.Key(kv.first, "");
     const YAML::Node& v = kv.second;
     if (key == "robot") {
       e.robot = ReadRobotChoice(v, r);

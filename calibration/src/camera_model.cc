@@ -110,15 +110,11 @@ CameraModel LoadCameraYaml(const std::filesystem::path& path) {
   CameraModel camera;
   camera.width_px = internal::RequireScalar<int>(root, "image_width", file);
   camera.height_px = internal::RequireScalar<int>(root, "image_height", file);
-  const auto K = internal::RequireNumbers(root, "camera_matrix", file, 9, /*under_data=*/true);
-  if (K[1] != 0.0 || K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 || K[8] != 1.0) {
-    throw std::invalid_argument(file + ": field 'camera_matrix.data' is not of the form "
-                                "[fx, 0, cx, 0, fy, cy, 0, 0, 1]");
-  }
+  const auto K = internal::RequireCameraMatrix(root, "camera_matrix", file);
   camera.fx_px = K[0];
+  camera.fy_px = K[1];
   camera.cx_px = K[2];
-  camera.fy_px = K[4];
-  camera.cy_px = K[5];
+  camera.cy_px = K[3];
   const auto model = internal::RequireScalar<std::string>(root, "distortion_model", file);
   if (model != "plumb_bob") {
     throw std::invalid_argument(file + ": field 'distortion_model' is '" + model +

@@ -54,7 +54,7 @@ SolverOptions LoadSolverOptionsYaml(const std::filesystem::path& path) {
   auto integer = [&](const YAML::Node& node, const std::string& key) { return r.Integer(node, key); };
   auto boolean = [&](const YAML::Node& node, const std::string& key) { return r.Bool(node, key); };
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = r.Key(kv.first, "");
     const YAML::Node& v = kv.second;
     if (key == "huber_sigmas") o.huber_sigmas = number(v, key);
     else if (key == "outlier_frame_rms_px") o.outlier_frame_rms_px = number(v, key);
@@ -70,7 +70,7 @@ SolverOptions LoadSolverOptionsYaml(const std::filesystem::path& path) {
     else if (key == "floor") {
       r.RequireMap(v, key);
       for (const auto& f : v) {
-        const std::string fk = f.first.as<std::string>();
+        const std::string fk = r.Key(f.first, key);
         const std::string full = "floor." + fk;
         if (fk == "stride_px") o.floor.stride_px = integer(f.second, full);
         else if (fk == "max_tilt_rad") o.floor.max_tilt_rad = number(f.second, full);
@@ -259,20 +259,25 @@ StoredCalibration LoadCalibrationYaml(const std::filesystem::path& path) {
   c.X_MT = internal::RequirePose(root, "X_MT", file);
   c.camera.width_px = internal::RequireScalar<int>(root, "camera.image_width", file);
   c.camera.height_px = internal::RequireScalar<int>(root, "camera.image_height", file);
-  const auto K = internal::RequireNumbers(root, "camera.camera_matrix", file, 9, true);
+  const auto K = internal::RequireCameraMatrix(root, "camera.camera_matrix", file);
   c.camera.fx_px = K[0];
+  c.camera.fy_px = K[1];
   c.camera.cx_px = K[2];
-  c.camera.fy_px = K[4];
-  c.camera.cy_px = K[5];
+  c.camera.cy_px = K[3];
   const auto D = internal::RequireNumbers(root, "camera.distortion_coefficients", file, 5, true);
   for (int i = 0; i < 5; ++i) c.camera.distortion[i] = D[i];
   std::string why;
   if (!c.camera.IsValid(&why)) throw std::invalid_argument(file + ": field 'camera': " + why);
   const auto st = internal::RequireNumbers(root, "stddev.translation_m", file, 3);
   const auto sr = internal::RequireNumbers(root, "stddev.rotation_rad", file, 3);
+  for (const auto& [name, values] : {std::pair{"stddev.translation_m", &st}, std::pair{"stddev.rotation_rad", &sr}}) {
+    for (double v : *values) {
+      if (v < 0) throw std::invalid_argument(file + ": field '" + name + "' holds a negative standard deviation");
+    }
+  }
   c.stddev_translation_m = Vector3d(st[0], st[1], st[2]);
   c.stddev_rotation_rad = Vector3d(sr[0], sr[1], sr[2]);
-  c.rms_reprojection_px = internal::RequireScalar<double>(root, "rms_reprojection_px", file);
+  c.rms_reprojection_px = internal::RequireNonNegative(root, "rms_reprojection_px", file);
   return c;
 }
 

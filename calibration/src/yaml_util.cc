@@ -53,6 +53,29 @@ std::vector<double> RequireNumbers(const YAML::Node& root, const std::string& ke
   return values;
 }
 
+std::array<double, 4> RequireCameraMatrix(const YAML::Node& root, const std::string& key, const std::string& file) {
+  for (const char* dim : {"rows", "cols"}) {
+    const YAML::Node n = RequireNode(root, key, file)[dim];
+    if (n && (!n.IsScalar() || n.Scalar() != "3")) {
+      throw std::invalid_argument(file + ": field '" + key + "." + dim + "' must be 3 (a 3x3 camera matrix)");
+    }
+  }
+  const auto K = RequireNumbers(root, key, file, 9, /*under_data=*/true);
+  if (K[1] != 0.0 || K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 || K[8] != 1.0) {
+    throw std::invalid_argument(file + ": field '" + key + ".data' is not of the form [fx, 0, cx, 0, fy, cy, 0, 0, 1]");
+  }
+  return {K[0], K[4], K[2], K[5]};
+}
+
+double RequireNonNegative(const YAML::Node& root, const std::string& key, const std::string& file) {
+  const double v = RequireScalar<double>(root, key, file);
+  if (!std::isfinite(v) || v < 0) {
+    throw std::invalid_argument(file + ": field '" + key + "' must be a finite number >= 0, not " +
+                                RequireNode(root, key, file).Scalar());
+  }
+  return v;
+}
+
 Pose RequirePose(const YAML::Node& root, const std::string& key, const std::string& file) {
   const auto t = RequireNumbers(root, key + ".translation", file, 3);
   const auto q = RequireNumbers(root, key + ".quaternion_xyzw", file, 4);

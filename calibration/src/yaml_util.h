@@ -3,6 +3,7 @@
 // calibration.yaml: docs/file-formats.md); every error names the file and the field
 // (docs/file-formats.md, "Rules every file follows").
 
+#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -31,6 +32,14 @@ T RequireScalar(const YAML::Node& root, const std::string& key, const std::strin
 /// A list of exactly `count` finite numbers at `key` (or at `key.data` when under_data).
 std::vector<double> RequireNumbers(const YAML::Node& root, const std::string& key,
                                    const std::string& file, int count, bool under_data = false);
+
+/// A camera_info camera matrix at `key` (camera_matrix: {rows: 3, cols: 3, data: [fx, 0, cx, 0,
+/// fy, cy, 0, 0, 1]}; rows and cols optional, 3 when given): {fx, fy, cx, cy}. Throws naming the
+/// file and field for another shape or form.
+std::array<double, 4> RequireCameraMatrix(const YAML::Node& root, const std::string& key, const std::string& file);
+
+/// A finite number >= 0 at `key`.
+double RequireNonNegative(const YAML::Node& root, const std::string& key, const std::string& file);
 
 /// {translation: [3], quaternion_xyzw: [4]} at `key`.
 Pose RequirePose(const YAML::Node& root, const std::string& key, const std::string& file);

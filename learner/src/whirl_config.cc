@@ -16,7 +16,7 @@ WhirlConfig LoadWhirlConfigYaml(const std::filesystem::path& path) {
   if (root.IsNull()) return c;
   if (!root.IsMap()) throw std::invalid_argument(r.file() + ": not a YAML mapping");
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = r.Key(kv.first, "");
     const YAML::Node& v = kv.second;
     if (key == "iterations") c.iterations = r.Integer(v, key);
     else if (key == "samples") c.samples = r.Integer(v, key);
@@ -39,7 +39,7 @@ WhirlConfig LoadWhirlConfigYaml(const std::filesystem::path& path) {
     } else if (key == "cvae") {
       r.RequireMap(v, key);
       for (const auto& e : v) {
-        const std::string k = e.first.as<std::string>(), full = "cvae." + k;
+        const std::string k = r.Key(e.first, key), full = "cvae." + k;
         if (k == "hidden") c.cvae.hidden = r.Integer(e.second, full);
         else if (k == "layers") c.cvae.layers = r.Integer(e.second, full);
         else if (k == "latent") c.cvae.latent = r.Integer(e.second, full);
@@ -52,7 +52,7 @@ WhirlConfig LoadWhirlConfigYaml(const std::filesystem::path& path) {
     } else if (key == "augment") {
       r.RequireMap(v, key);
       for (const auto& e : v) {
-        const std::string k = e.first.as<std::string>(), full = "augment." + k;
+        const std::string k = r.Key(e.first, key), full = "augment." + k;
         if (k == "copies") c.augment.copies = r.Integer(e.second, full);
         else if (k == "salt_pepper_fraction") c.augment.salt_pepper_fraction = r.Number(e.second, full);
         else if (k == "crop_fraction") c.augment.crop_fraction = r.Number(e.second, full);

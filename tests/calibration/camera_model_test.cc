@@ -132,6 +132,11 @@ TEST_F(CameraYamlTest, WrongCountAndModelAreNamed) {
                 .find("distortion_model"),
             std::string::npos);
   EXPECT_NE(ErrorOf(dir_ / "nope.yaml").find("file not found"), std::string::npos);
+  EXPECT_NE(ErrorOf(Write("image_width: 640\nimage_height: 480\ncamera_matrix: {rows: 2, cols: 3, data: [615, 0, "
+                          "320, 0, 615, 240, 0, 0, 1]}\ndistortion_model: plumb_bob\n"
+                          "distortion_coefficients: {data: [0, 0, 0, 0, 0]}\n"))
+                .find("field 'camera_matrix.rows' must be 3"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -238,6 +238,61 @@ TEST(SolverOptionsTest, BadConfigNamesTheField) {
   EXPECT_NE(error_of("floor:\n  max_range_m: far\n").find("'floor.max_range_m' is 'far', not a number"),
             std::string::npos);
   EXPECT_NE(error_of("min_frames: 1\n").find("min_frames"), std::string::npos);
+  EXPECT_NE(error_of("[min_frames]: 6\n").find(path.string() + ": a key that is not a name"), std::string::npos);
+  EXPECT_NE(error_of("floor: {[stride_px]: 4}\n").find("field 'floor' has a key that is not a name"), std::string::npos);
+  std::filesystem::remove(path);
+}
+
+// A calibration.yaml as `calibrate solve` writes it, with one line replaced.
+std::string CalibrationText(const std::string& from = "", const std::string& to = "") {
+  std::string text =
+      "X_BC:\n  translation: [0.95, -0.4, 1.5]\n  quaternion_xyzw: [-0.6509, -0.6018, 0.3141, 0.3397]\n"
+      "X_MT:\n  translation: [0.003, -0.0747, 0.0932]\n  quaternion_xyzw: [1, 0, 0, 0]\n"
+      "camera:\n  image_width: 640\n  image_height: 480\n"
+      "  camera_matrix: {rows: 3, cols: 3, data: [615.2, 0, 321.3, 0, 614.8, 238.7, 0, 0, 1]}\n"
+      "  distortion_model: plumb_bob\n  distortion_coefficients: {rows: 1, cols: 5, data: [0.09, -0.2, 0, 0, 0.08]}\n"
+      "stddev:\n  translation_m: [7.3e-05, 7.5e-05, 7.4e-05]\n  rotation_rad: [5.6e-05, 7.4e-05, 8.3e-05]\n"
+      "rms_reprojection_px: 0.092\nframes_used: 19\nframes_rejected: 1\n";
+  if (!from.empty()) {
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+  }
+  return text;
+}
+
+TEST(CalibrationYamlTest, EachBadValueIsRefusedNamingTheFileAndTheField) {
+  const auto path = whirl::testing::UniqueTempPath("whirl_calibration_strict.yaml");
+  auto error_of = [&](const std::string& text) {
+    std::ofstream(path) << text;
+    try {
+      LoadCalibrationYaml(path);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  ASSERT_EQ(error_of(CalibrationText()), "");
+  const struct {
+    std::string from, to, error;
+  } cases[] = {
+      {"rms_reprojection_px: 0.092", "rms_reprojection_px: .nan", "field 'rms_reprojection_px' must be a finite number >= 0, not .nan"},
+      {"rms_reprojection_px: 0.092", "rms_reprojection_px: -0.1", "field 'rms_reprojection_px' must be a finite number >= 0"},
+      {"rms_reprojection_px: 0.092", "rms_reprojection_px: .inf", "field 'rms_reprojection_px' must be a finite number >= 0"},
+      {"translation_m: [7.3e-05", "translation_m: [-7.3e-05", "field 'stddev.translation_m' holds a negative standard deviation"},
+      {"rotation_rad: [5.6e-05", "rotation_rad: [-5.6e-05", "field 'stddev.rotation_rad' holds a negative standard deviation"},
+      {"rotation_rad: [5.6e-05", "rotation_rad: [.nan", "field 'stddev.rotation_rad' holds a non-finite number"},
+      {"data: [615.2, 0, 321.3", "data: [615.2, 1, 321.3", "field 'camera.camera_matrix.data' is not of the form [fx, 0, cx, 0, fy, cy, 0, 0, 1]"},
+      {"0, 0, 1]}", "0, 0, 2]}", "field 'camera.camera_matrix.data' is not of the form"},
+      {"{rows: 3, cols: 3, data: [615.2", "{rows: 4, cols: 3, data: [615.2", "field 'camera.camera_matrix.rows' must be 3"},
+      {"{rows: 3, cols: 3, data: [615.2", "{rows: 3, cols: [3], data: [615.2", "field 'camera.camera_matrix.cols' must be 3"},
+      {"0, 614.8, 238.7, 0, 0, 1]", "0, 614.8, 238.7, 0, 0]", "field 'camera.camera_matrix.data' must be a list of 9 numbers"},
+  };
+  for (const auto& c : cases) {
+    const std::string error = error_of(CalibrationText(c.from, c.to));
+    EXPECT_NE(error.find(path.string()), std::string::npos) << c.to << " -> " << error;
+    EXPECT_NE(error.find(c.error), std::string::npos) << c.to << " -> " << error;
+  }
   std::filesystem::remove(path);
 }
 

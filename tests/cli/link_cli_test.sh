@@ -41,5 +41,11 @@ printf 'robot: {kind: stretch, connect: tcp://127.0.0.1:1}\nkitchen: {calibratio
 expect_code 2 "a live experiment with an unknown key" -- "$whirl" train --config "$work/live/exp.yaml" --out "$work/live/run"
 expect_text "$work/err" "unknown field 'kitchen.gates'" "unknown key named"
 [ ! -e "$work/live/run" ] || fail "train made a run folder for a refused experiment"
+printf '[tasks]: 1\n' > "$work/live/exp.yaml"
+expect_code 2 "an experiment with a list for a key" -- "$whirl" train --config "$work/live/exp.yaml" --out "$work/live/run"
+expect_text "$work/err" "exp.yaml: a key that is not a name" "a non-scalar key named with the file"
+printf 'robot: {[kind]: stretch}\ntasks: [%s]\n' "$task" > "$work/live/exp.yaml"
+expect_code 2 "an experiment with a list for a robot key" -- "$whirl" train --config "$work/live/exp.yaml" --out "$work/live/run"
+expect_text "$work/err" "field 'robot' has a key that is not a name" "the robot's non-scalar key named"
 
 finish cli.link

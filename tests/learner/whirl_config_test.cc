@@ -97,6 +97,8 @@ TEST_F(WhirlConfigFileTest, ErrorsNameTheFileAndTheField) {
       {"augment: {copies: 0}\n", "augment:"},
       {"seed: -1\n", "field 'seed' must be a whole number >= 0"},
       {"samples: [\n", "invalid YAML"},
+      {"[samples, elites]: 3\n", "a key that is not a name"},
+      {"cvae: {[hidden]: 3}\n", "field 'cvae' has a key that is not a name"},
   };
   for (const auto& c : cases) {
     const std::string error = ErrorOf(c.text);

@@ -43,6 +43,9 @@ TEST(DryRunConfigTest, ErrorsNameTheKey) {
   EXPECT_NE(error_of("trajectory:\n  speeds:\n    joint_lift: fast\n").find("'trajectory.speeds.joint_lift' is 'fast', not a number"), std::string::npos);
   EXPECT_NE(error_of("screen:\n  clearance_m: -1\n").find("clearances must be >= 0"), std::string::npos);
   EXPECT_NE(error_of("screen:\n  gripper_root_joint: [a, b]\n").find("field 'screen.gripper_root_joint' must be a non-empty string"), std::string::npos);
+  EXPECT_NE(error_of("{scene: 1}: {}\n").find("a key that is not a name"), std::string::npos);
+  EXPECT_NE(error_of("screen:\n  [a]: 1\n").find("field 'screen' has a key that is not a name"), std::string::npos);
+  EXPECT_NE(error_of("screen:\n  [a]: 1\n").find(path.string()), std::string::npos);
   EXPECT_EQ(error_of("screen:\n  clearance_m: 0.03\n"), "");
   // Which keys the file named: a scene file's own resolution may only be overridden by name.
   std::ofstream(path) << "scene:\n  resolution_m: 0.05\n";

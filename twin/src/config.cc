@@ -38,11 +38,11 @@ DryRunConfig LoadDryRunConfigYaml(const std::filesystem::path& path) {
   if (root.IsNull()) return c;
   r.RequireMap(root, "(top level)");
   for (const auto& section : root) {
-    const std::string name = section.first.as<std::string>();
+    const std::string name = r.Key(section.first, "");
     const YAML::Node& s = section.second;
     r.RequireMap(s, name);
     for (const auto& kv : s) {
-      const std::string k = kv.first.as<std::string>();
+      const std::string k = r.Key(kv.first, name);
       const std::string key = name + "." + k;
       const YAML::Node& v = kv.second;
       c.given.insert(key);
