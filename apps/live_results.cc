@@ -67,6 +67,7 @@ void DrawCurves(const TaskCounts& counts, int iterations, const std::filesystem:
     cost.title = task + ": the cost's median";
     success.title = task + ": success (as the robot reports)";
     for (Chart* c : {&cost, &success}) {
+      c->integer_x = true;
       c->x_label = "iteration";
       c->x_min = -0.2;
       c->x_max = iterations - 0.8;

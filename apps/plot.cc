@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
@@ -46,7 +47,7 @@ void Chart::Draw(cv::Mat& canvas, const cv::Rect& area) const {
   const auto font = cv::FONT_HERSHEY_SIMPLEX;
   cv::putText(canvas, title, {left, area.y + 20}, font, 0.5, black, 1, cv::LINE_AA);
   // Grid and ticks.
-  const double xs = NiceStep(xr), ys = NiceStep(yr);
+  const double xs = integer_x ? std::max(1.0, std::round(NiceStep(xr))) : NiceStep(xr), ys = NiceStep(yr);
   for (double x = std::ceil(x_min / xs) * xs; x <= x_max + 1e-9; x += xs) {
     cv::line(canvas, px(x, y_min), px(x, y_max), grey, 1);
     cv::putText(canvas, Format(x), px(x, y_min) + cv::Point(-8, 16), font, 0.38, black, 1, cv::LINE_AA);
@@ -63,10 +64,15 @@ void Chart::Draw(cv::Mat& canvas, const cv::Rect& area) const {
     cv::putText(canvas, r.label, px(x_min, r.y) + cv::Point(4, -4), font, 0.38, r.colour, 1, cv::LINE_AA);
   }
   const cv::Rect clip(left, top, right - left + 1, bottom - top + 1);
-  int legend_y = top + 14;
+  std::vector<cv::Point> drawn;  // for the legend's placement
   for (const Series& s : series) {
     for (size_t i = 0; i < s.x.size(); ++i) {
       const cv::Point p = px(s.x[i], s.y[i]);
+      drawn.push_back(p);
+      if (s.kind == Series::Kind::kLine && i > 0) {
+        const cv::Point q = px(s.x[i - 1], s.y[i - 1]);
+        for (int k = 1; k < 20; ++k) drawn.push_back(q + (p - q) * (k / 20.0));
+      }
       switch (s.kind) {
         case Series::Kind::kPoints:
           if (clip.contains(p)) cv::circle(canvas, p, 2, s.colour, cv::FILLED, cv::LINE_AA);
@@ -74,6 +80,11 @@ void Chart::Draw(cv::Mat& canvas, const cv::Rect& area) const {
         case Series::Kind::kLine:
           if (i > 0) cv::line(canvas, px(s.x[i - 1], s.y[i - 1]), p, s.colour, 2, cv::LINE_AA);
           cv::circle(canvas, p, 3, s.colour, cv::FILLED, cv::LINE_AA);
+          break;
+        case Series::Kind::kMarkers:
+          cv::polylines(canvas, std::vector<cv::Point>{p + cv::Point(0, -6), p + cv::Point(6, 0), p + cv::Point(0, 6),
+                                                       p + cv::Point(-6, 0)},
+                        true, s.colour, 2, cv::LINE_AA);
           break;
         case Series::Kind::kBars: {
           const double half = 0.35;
@@ -84,11 +95,53 @@ void Chart::Draw(cv::Mat& canvas, const cv::Rect& area) const {
         }
       }
     }
-    if (!s.label.empty()) {
-      cv::rectangle(canvas, {right - 150, legend_y - 8}, {right - 140, legend_y + 2}, s.colour, cv::FILLED);
-      cv::putText(canvas, s.label, {right - 135, legend_y}, font, 0.38, black, 1, cv::LINE_AA);
-      legend_y += 16;
+  }
+  DrawLegend(canvas, clip, drawn);
+}
+
+// The legend in the plot's corner that covers the fewest drawn points.
+void Chart::DrawLegend(cv::Mat& canvas, const cv::Rect& plot, const std::vector<cv::Point>& drawn) const {
+  std::vector<const Series*> labelled;
+  for (const Series& s : series) {
+    if (!s.label.empty()) labelled.push_back(&s);
+  }
+  if (labelled.empty()) return;
+  int width = 0;
+  for (const Series* s : labelled) {
+    int baseline = 0;
+    width = std::max(width, cv::getTextSize(s->label, cv::FONT_HERSHEY_SIMPLEX, 0.38, 1, &baseline).width);
+  }
+  const cv::Size box(width + 24, 16 * static_cast<int>(labelled.size()) + 6);
+  const std::vector<cv::Point> corners = {{plot.x + plot.width - box.width - 4, plot.y + 4},
+                                          {plot.x + 4, plot.y + 4},
+                                          {plot.x + plot.width - box.width - 4, plot.y + plot.height - box.height - 4},
+                                          {plot.x + 4, plot.y + plot.height - box.height - 4}};
+  cv::Rect best;
+  std::size_t fewest = std::numeric_limits<std::size_t>::max();
+  for (const cv::Point& c : corners) {
+    const cv::Rect r(c, box);
+    const auto n = static_cast<std::size_t>(
+        std::count_if(drawn.begin(), drawn.end(), [&](const cv::Point& p) { return r.contains(p); }));
+    if (n < fewest) {
+      fewest = n;
+      best = r;
     }
+  }
+  cv::rectangle(canvas, best, cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(canvas, best, cv::Scalar(200, 200, 200), 1);
+  int y = best.y + 14;
+  for (const Series* s : labelled) {
+    const cv::Point mark(best.x + 9, y - 4);
+    if (s->kind == Series::Kind::kMarkers) {  // a reference in every method's colour: drawn grey here
+      cv::polylines(canvas, std::vector<cv::Point>{mark + cv::Point(0, -5), mark + cv::Point(5, 0),
+                                                   mark + cv::Point(0, 5), mark + cv::Point(-5, 0)},
+                    true, cv::Scalar(90, 90, 90), 2, cv::LINE_AA);
+    } else {
+      cv::rectangle(canvas, mark - cv::Point(5, 5), mark + cv::Point(5, 5), s->colour, cv::FILLED);
+    }
+    cv::putText(canvas, s->label, {best.x + 19, y}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(30, 30, 30), 1,
+                cv::LINE_AA);
+    y += 16;
   }
 }
 
@@ -102,8 +155,32 @@ void WritePng(const std::string& path, const cv::Mat& image) {
   if (!ok) throw std::runtime_error(path + ": cannot write the PNG");
 }
 
+namespace {
+// The reference's value of each method for `type` at the last iteration, one hollow marker each in
+// the method's colour; the first carries the legend's label.
+void AddReference(const ReferenceValues& reference, const std::string& label, const std::vector<std::string>& methods,
+                  const std::string& type, int iterations, const cv::Scalar* colours, Chart* chart) {
+  bool labelled = false;
+  for (std::size_t k = 0; k < methods.size(); ++k) {
+    const auto m = reference.find(methods[k]);
+    if (m == reference.end()) continue;
+    const auto v = m->second.find(type);
+    if (v == m->second.end()) continue;
+    Series s;
+    s.kind = Series::Kind::kMarkers;
+    s.colour = colours[k % 5];
+    s.x = {static_cast<double>(iterations - 1)};
+    s.y = {v->second};
+    if (!labelled) s.label = label;
+    labelled = true;
+    chart->series.push_back(s);
+  }
+}
+}  // namespace
+
 void DrawLearningCurves(const Json& results, const std::vector<std::string>& methods,
-                        const std::string& title, int iterations, const std::filesystem::path& path) {
+                        const std::string& title, int iterations, const std::filesystem::path& path,
+                        const ReferenceValues& reference, const std::string& reference_label) {
   const cv::Scalar colours[] = {{200, 80, 30}, {40, 160, 40}, {40, 40, 200}, {150, 60, 150}, {0, 140, 200}};
   std::vector<std::string> types, splits;
   for (const std::string& m : methods) {
@@ -130,6 +207,7 @@ void DrawLearningCurves(const Json& results, const std::vector<std::string>& met
       chart.x_max = iterations - 0.8;
       chart.y_min = 0.0;
       chart.y_max = 1.05;
+      chart.integer_x = true;
       int k = 0;
       for (const std::string& m : methods) {
         Series s;
@@ -145,6 +223,7 @@ void DrawLearningCurves(const Json& results, const std::vector<std::string>& met
         }
         chart.series.push_back(s);
       }
+      if (splits[r] == "train") AddReference(reference, reference_label, methods, types[c], iterations, colours, &chart);
       chart.Draw(canvas, cv::Rect(c * panel_w, header + r * panel_h, panel_w, panel_h));
     }
   }

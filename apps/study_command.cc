@@ -152,8 +152,14 @@ void RunStudy(const StudyOptions& options) {
   WriteTextFileAtomically(out / "results.json", json.dump(2) + "\n");
   std::vector<std::string> names;
   for (const sim::StudyMethod& m : methods) names.push_back(m.name);
+  // The paper's Table 1 (Bahl et al. 2022, training instances, a real Stretch, 30 trials each),
+  // drawn at the last iteration beside the study's curves.
+  const ReferenceValues table1 = {{"WHIRL", {{"drawer", 0.83}, {"door", 0.92}}},
+                                  {"no exploration", {{"drawer", 0.60}, {"door", 0.73}}},
+                                  {"no agent-agnostic", {{"drawer", 0.47}, {"door", 0.53}}},
+                                  {"BC", {{"drawer", 0.53}, {"door", 0.30}}}};
   DrawLearningCurves(json, names, "whirl study: success per iteration, pooled over seeds", base.iterations,
-                     out / "learning_curves.png");
+                     out / "learning_curves.png", table1, "paper, Table 1");
   const int seconds = static_cast<int>(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   PrintTable(methods, tables);
