@@ -28,6 +28,10 @@ add_executable(bench_physics bench_physics.cc)
 target_link_libraries(bench_physics PRIVATE whirl::sim benchmark::benchmark)
 target_compile_definitions(bench_physics PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+add_executable(bench_cost_parts bench_cost_parts.cc)
+target_link_libraries(bench_cost_parts PRIVATE whirl::learner whirl::sim opencv_core opencv_imgproc)
+target_compile_definitions(bench_cost_parts PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 add_executable(bench_whirl bench_whirl.cc)
 target_link_libraries(bench_whirl PRIVATE whirl::learner whirl::sim opencv_core)
 target_compile_definitions(bench_whirl PRIVATE WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,6 +1,5 @@
 #include "whirl/learner/agent_agnostic.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -553,46 +552,6 @@ TEST(ChangeScoreTest, OpeningTheDrawerScoresMoreThanLeavingItClosed) {
     std::printf("[change] %s: opened %.3f, left closed %.3f\n", file, moved, still);
     EXPECT_GT(moved, still);
   }
-}
-
-// Reports (does not assert) the time of RobotMask + Inpaint per frame.
-TEST(RobotMaskTest, TimingOfMaskAndInpaint) {
-  const sim::Task task = sim::LoadTaskYaml(kSource / "assets/tasks/drawer_a.yaml");
-  const twin::RobotModel robot = twin::RobotModel::LoadUrdf(task.robot_urdf);
-  const Eigen::VectorXd q = sim::StartPositions(task, robot);
-  for (double scale : {0.25, 1.0}) {
-    const sim::SimKitchenView view(task, robot, scale);
-    sim::RgbdOptions o;
-    o.depth_noise = false;
-    const cv::Mat frame = view.Render(sim::KitchenPositions(task, task.object_start), &q, o).colour_bgr;
-    constexpr int kRepeats = 5;
-    double mask_ms = 0, inpaint_ms = 0;
-    int pixels = 0;
-    for (int r = 0; r < kRepeats; ++r) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const cv::Mat mask = RobotMask(robot, q, view.camera(), task.X_BC);
-      const auto t1 = std::chrono::steady_clock::now();
-      const cv::Mat out = Inpaint(frame, mask);
-      const auto t2 = std::chrono::steady_clock::now();
-      mask_ms += std::chrono::duration<double, std::milli>(t1 - t0).count() / kRepeats;
-      inpaint_ms += std::chrono::duration<double, std::milli>(t2 - t1).count() / kRepeats;
-      pixels = cv::countNonZero(mask);
-      EXPECT_EQ(out.size(), frame.size());
-    }
-    // The full-size render RobotMask avoids for cameras wider than 320 px, for comparison.
-    const auto t3 = std::chrono::steady_clock::now();
-    const sim::SimulatedRgbdCamera renderer(view.camera(), task.X_BC);
-    sim::RgbdOptions labels_only = o;
-    labels_only.colour_noise_dn = 0.0;
-    labels_only.colour_blur_px = 0.0;
-    renderer.Render(twin::ShapesOf(robot, q, Pose::Identity(), 1, {60, 60, 60}), {}, labels_only);
-    const double full_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t3).count();
-    std::printf("[timing] %dx%d: RobotMask %.1f ms, Inpaint %.1f ms (mask %d px); a render at "
-                "this size %.1f ms\n",
-                frame.cols, frame.rows, mask_ms, inpaint_ms, pixels, full_ms);
-  }
-  SUCCEED();
 }
 
 }  // namespace

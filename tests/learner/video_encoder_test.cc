@@ -1,6 +1,5 @@
 #include "whirl/learner/video_encoder.h"
 
-#include <chrono>
 #include <cstdio>
 #include <random>
 #include <stdexcept>
@@ -142,27 +141,6 @@ TEST(BuiltinEncoderTest, OptionsValidateThemselves) {
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("video_frames"), std::string::npos) << why;
   EXPECT_FALSE(o.IsValid(nullptr));
-}
-
-// Reports (does not assert) the time of Φ on a 20-frame 160x120 video.
-TEST(BuiltinEncoderTest, TimingOfATwentyFrameVideo) {
-  const auto encoder = MakeBuiltinEncoder();
-  std::vector<cv::Mat> video;
-  for (int i = 0; i < 20; ++i) video.push_back(RandomScene(160, 120, 200 + i));
-  constexpr int kRepeats = 50;
-  const auto t0 = std::chrono::steady_clock::now();
-  float sink = 0;
-  for (int r = 0; r < kRepeats; ++r) sink += encoder->EncodeVideo(video)(0);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / kRepeats;
-  // Φ_f of every frame (what ChangeScore does) for comparison.
-  const auto t1 = std::chrono::steady_clock::now();
-  for (int r = 0; r < kRepeats; ++r) {
-    for (const cv::Mat& f : video) sink += encoder->EncodeFrame(f)(0);
-  }
-  const double ms_all = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count() / kRepeats;
-  std::printf("[timing] EncodeVideo, 20 frames 160x120: %.3f ms; EncodeFrame x20: %.3f ms (%g)\n", ms,
-              ms_all, static_cast<double>(sink > 0));
-  SUCCEED();
 }
 
 }  // namespace

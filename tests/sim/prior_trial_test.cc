@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <set>
 
 #include <gtest/gtest.h>
 
@@ -41,17 +40,17 @@ TEST_P(PriorTrialTest, DemonstrationToOutcome) {
   EXPECT_LT(trial.error_mid_m, 0.10);
   EXPECT_LT(trial.error_end_m, 0.10);
   EXPECT_GT(trial.closing_to_bar_rad, 60.0 * M_PI / 180.0);
-  const std::set<std::string> reasons = {"ok", "workspace", "ik", "joint_limit", "velocity", "self_collision",
-                                         "scene_collision"};
-  EXPECT_TRUE(reasons.count(trial.verdict.reason)) << trial.verdict.reason;
+  // The prior of this demonstration passes the screen (its seed-1 prior is no borderline case:
+  // docs/simulated-kitchen.md's prior study), and so it is executed.
+  EXPECT_EQ(trial.verdict.reason, "ok") << trial.verdict.link << " " << trial.verdict.detail;
   EXPECT_EQ(trial.executed, trial.verdict.ok);
-  // Where the robot follows the hand only part of the way, the part it follows is in reach.
-  if (trial.prior.reach.limited) {
-    EXPECT_NE(trial.verdict.reason, "joint_limit") << trial.verdict.detail;
-  }
   if (trial.executed) {
+    // The outcome against the task file's own criterion, written out here rather than through
+    // IsSuccess (which computed trial.success): moved far enough in the goal's direction.
     const double end = trial.outcome.joint_end.at(task.object_joint);
-    EXPECT_EQ(trial.success, IsSuccess(task, end));
+    const double moved = task.goal == TaskGoal::kOpen ? end - task.object_start : task.object_start - end;
+    EXPECT_EQ(trial.success, moved >= task.success.joint_displacement_min - 1e-9)
+        << "moved " << moved << ", the task asks " << task.success.joint_displacement_min;
   } else {
     EXPECT_FALSE(trial.success);
   }

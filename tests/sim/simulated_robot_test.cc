@@ -1,6 +1,7 @@
 #include "whirl/sim/simulated_robot.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -93,8 +94,24 @@ TEST(SimulatedRobot, ExecutesAPullAndFilmsIt) {
   ASSERT_TRUE(robot.LastSuccess().has_value());
   EXPECT_TRUE(*robot.LastSuccess());
   EXPECT_GT(robot.last_outcome().object_displacement, 0.15);
-  // The scene changed where the drawer is: the first and last frames differ.
-  EXPECT_GT(cv::norm(video.colour.front(), video.colour.back(), cv::NORM_L1), 0.0);
+  // The last frame shows the drawer open where it ended, not closed: within the drawer's pixels
+  // (its label in either position), the last frame is nearer a noise-free render of the kitchen at
+  // the drawer's end than at its start. (Sensor noise alone would make any two frames differ.)
+  const SimKitchenView view(s.task, s.robot, 0.25);
+  RgbdOptions exact;
+  exact.depth_noise = false;
+  exact.colour_noise_dn = 0;
+  const double end = robot.last_object_positions().back();
+  const RgbdFrame open = view.Render(KitchenPositions(s.task, end), &video.q_robot.back(), exact);
+  const RgbdFrame closed = view.Render(KitchenPositions(s.task, s.task.object_start), &video.q_robot.back(), exact);
+  const cv::Mat drawer = (open.label == kLabelObject) | (closed.label == kLabelObject);
+  ASSERT_GT(cv::countNonZero(drawer), 50);
+  const double to_open = cv::norm(video.colour.back(), open.colour_bgr, cv::NORM_L1, drawer);
+  const double to_closed = cv::norm(video.colour.back(), closed.colour_bgr, cv::NORM_L1, drawer);
+  std::printf("[drawer pixels] L1 of the last frame to the open render %.0f, to the closed one %.0f\n", to_open,
+              to_closed);
+  EXPECT_LT(to_open, 0.5 * to_closed) << "L1 in the drawer's pixels: to the open render " << to_open
+                                      << ", to the closed one " << to_closed;
 }
 
 TEST(SimulatedRobot, EpisodesAreReproducibleFromTheirSeed) {
