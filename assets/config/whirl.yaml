@@ -8,7 +8,8 @@ explore_probability: 0.3    # p: a sample of iteration >= 1 comes from π_exp
 sigma: 0.2                  # iteration 0: ΔΨ ~ N(0, σ²) in scaled units (docs/learner.md, "Choosing σ")
 psi_scale: [0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.3, 0.3, 0.3, 0.5]  # m, rad, gripper
 max_attempts: 10            # draws per sample when the screen rejects
-agent_agnostic: true        # mask and inpaint the human and the robot before encoding
+agent_agnostic: true        # mask and inpaint the human and the robot before the cost (false: an ablation)
+agent_agnostic_change: true # mask and inpaint the robot before the change score, whatever agent_agnostic says
 behaviour_cloning: false    # the BC baseline: one L2 fit to iteration 0's elites, no iteration
 test_samples: 10            # per iteration of a test instance (evaluated, never fitted to)
 seed: 0

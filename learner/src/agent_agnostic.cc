@@ -113,9 +113,9 @@ cv::Mat RobotMask(const twin::RobotModel& robot, const Eigen::VectorXd& q,
   // pinhole image at the nearest pixel and the scaling up takes the nearest label again: a
   // full-size pixel's label comes from within 1 / scale px of it, which an extra dilation of
   // ceil(1 / scale) px covers, so the mask still holds every robot pixel of parts at least
-  // 1 / scale px wide (a robot's parts at kitchen distances are tens of pixels wide). A 640x480
-  // mask then takes about a quarter of the time of a full-size render (agent_agnostic_test
-  // reports both).
+  // 1 / scale px wide (a robot's parts at kitchen distances are tens of pixels wide). Measured
+  // (bench/bench_cost_parts, 2026-12-22): a 640x480 mask 6.2 ms, a full-size render of the robot
+  // 3.3 ms; when this was written the render took four times the mask.
   constexpr int kMaxRenderWidthPx = 320;
   constexpr std::uint16_t kRobot = 1;
   const double scale = std::min(1.0, static_cast<double>(kMaxRenderWidthPx) / camera.width_px);

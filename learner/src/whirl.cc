@@ -284,15 +284,21 @@ void Whirl::ScreenAndExecuteOn(const WhirlTask& task, const std::vector<cv::Mat>
     return;
   }
   const twin::RobotVideo video = CutVideo(executed, config_.video_frames);
+  // The cost's frames follow `agent_agnostic` (the ablation); the change score's are agent-agnostic
+  // in every variant, so that the ablation changes the cost alone.
   const std::vector<cv::Mat> frames =
       AgentAgnosticRobotVideo(video, task, config_.robot_mask_dilate_px, config_.agent_agnostic);
+  const std::vector<cv::Mat> change_frames =
+      config_.agent_agnostic_change == config_.agent_agnostic
+          ? frames
+          : AgentAgnosticRobotVideo(video, task, config_.robot_mask_dilate_px, config_.agent_agnostic_change);
   r.executed = true;
   // The same augmentations for every sample of the task (augment_seed): the elites are chosen by
   // comparing the samples' costs, so each must be measured through the same views. (Seeded per
   // sample, the crops and flips moved the cost more than a drawer's opening did:
   // docs/learner.md, "The cost's augmentations".)
   r.cost = VideoCost(encoder_, human, frames, config_.augment, augment_seed);
-  r.change = ChangeScore(encoder_, frames);
+  r.change = ChangeScore(encoder_, change_frames);
   r.stopped = video.stopped;
   r.stop_reason = video.stop_reason;
   if (task.judge != nullptr) r.success = task.judge->LastSuccess();

@@ -25,6 +25,7 @@ WhirlConfig LoadWhirlConfigYaml(const std::filesystem::path& path) {
     else if (key == "sigma") c.sigma = r.Number(v, key);
     else if (key == "max_attempts") c.max_attempts = r.Integer(v, key);
     else if (key == "agent_agnostic") c.agent_agnostic = r.Bool(v, key);
+    else if (key == "agent_agnostic_change") c.agent_agnostic_change = r.Bool(v, key);
     else if (key == "behaviour_cloning") c.behaviour_cloning = r.Bool(v, key);
     else if (key == "test_samples") c.test_samples = r.Integer(v, key);
     else if (key == "robot_mask_dilate_px") c.robot_mask_dilate_px = r.Integer(v, key);

@@ -27,6 +27,7 @@ TEST(WhirlConfigYaml, TheShippedFileIsTheDefaults) {
   EXPECT_EQ(c.psi_scale, d.psi_scale);
   EXPECT_EQ(c.max_attempts, d.max_attempts);
   EXPECT_EQ(c.agent_agnostic, d.agent_agnostic);
+  EXPECT_EQ(c.agent_agnostic_change, d.agent_agnostic_change);
   EXPECT_EQ(c.behaviour_cloning, d.behaviour_cloning);
   EXPECT_EQ(c.test_samples, d.test_samples);
   EXPECT_EQ(c.seed, d.seed);

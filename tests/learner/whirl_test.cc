@@ -22,6 +22,7 @@
 #include "recording_robot.h"
 #include "test_tmp.h"
 #include "whirl/sim/kitchen_view.h"
+#include "whirl/sim/simulated_robot.h"
 #include "whirl/twin/config.h"
 
 namespace whirl::learner {
@@ -78,6 +79,7 @@ std::vector<cv::Mat> GreyVideo(int level) {
 WhirlConfig Quick() {
   WhirlConfig c;
   c.agent_agnostic = false;  // the recording robot's frames show no robot
+  c.agent_agnostic_change = false;
   c.cvae.epochs = 30;
   c.augment.copies = 2;
   c.seed = 42;
@@ -135,6 +137,54 @@ TEST(WhirlSafety, NoSampleThatFailsTheScreenReachesTheRobot) {
     EXPECT_EQ(failed, 0) << b->task.name;
   }
   fs::remove_all(dir);
+}
+
+// The "no agent-agnostic" ablation changes the cost alone (issue 20): with the simulated Stretch
+// in the frames, its change scores are the full method's, sample for sample, while its costs are
+// not; the old ablation, which also left the robot in the change score's frames, changed both.
+TEST(WhirlAblation, NoAgentAgnosticChangesTheCostOnly) {
+  Bench drawer("drawer_a", /*kitchen_scene=*/true);
+  sim::SimulatedRobot simulated(drawer.task, drawer.robot);
+  const std::unique_ptr<VideoEncoder> encoder = MakeBuiltinEncoder();
+  std::vector<cv::Mat> human;
+  for (int i = 0; i < 3; ++i) human.emplace_back(cv::Size(160, 120), CV_8UC3, cv::Scalar(90, 100, 110 + 20 * i));
+  const auto run = [&](bool agent_agnostic, bool agent_agnostic_change, const char* name) {
+    const fs::path dir = whirl::testing::UniqueTempPath(std::string("whirl_ablation_") + name);
+    fs::remove_all(dir);
+    ExperimentStore store = ExperimentStore::Create(dir);
+    WhirlConfig config = Quick();
+    config.agent_agnostic = agent_agnostic;
+    config.agent_agnostic_change = agent_agnostic_change;
+    config.iterations = 1;
+    config.samples = 3;
+    config.elites = 2;
+    Whirl whirl(config, *encoder, store);
+    WhirlTask t = drawer.Task(human);
+    t.robot_io = &simulated;
+    t.camera = simulated.camera();
+    whirl.Train({t});
+    std::vector<SampleRecord> executed;
+    for (const SampleRecord& r : store.records()) {
+      if (r.executed) executed.push_back(r);
+    }
+    fs::remove_all(dir);
+    return executed;
+  };
+  const auto full = run(true, true, "full");
+  const auto ablation = run(false, true, "ablation");
+  const auto both = run(false, false, "both");
+  ASSERT_GE(full.size(), 2u);
+  ASSERT_EQ(full.size(), ablation.size());
+  ASSERT_EQ(full.size(), both.size());
+  int costs_differ = 0, old_changes_differ = 0;
+  for (std::size_t i = 0; i < full.size(); ++i) {
+    EXPECT_EQ(full[i].psi.v, ablation[i].psi.v) << i;  // the same draws and episodes
+    EXPECT_EQ(full[i].change, ablation[i].change) << i;
+    costs_differ += full[i].cost != ablation[i].cost;
+    old_changes_differ += full[i].change != both[i].change;
+  }
+  EXPECT_EQ(costs_differ, static_cast<int>(full.size()));
+  EXPECT_EQ(old_changes_differ, static_cast<int>(full.size()));  // the old ablation's change was another
 }
 
 // The start posture is where the robot says it is, not the task's (issue 18).

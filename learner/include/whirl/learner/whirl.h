@@ -64,8 +64,13 @@ struct WhirlConfig {
   /// Draws per sample: a sample the screen rejects is replaced until one passes or this many
   /// were drawn (then the sample is recorded as not executed).
   int max_attempts = 10;
-  /// Mask and inpaint the agents before encoding (false: the raw videos; an ablation).
+  /// Mask and inpaint the agents before the cost compares the videos (false: the raw videos; the
+  /// paper's "no agent-agnostic objective" ablation, which changes the cost only).
   bool agent_agnostic = true;
+  /// Mask and inpaint the robot before the change score (π_exp's signal), whatever
+  /// `agent_agnostic` says: the ablation must not change the exploration too. False only where
+  /// the robot's frames show no robot (tests with a recording robot).
+  bool agent_agnostic_change = true;
   /// Behaviour cloning (the paper's BC baseline): after iteration 0, one L2 regression
   /// (RegressionPolicy) fitted to the elites, and no more fitting; later iterations execute its
   /// prediction. No exploration policy.
