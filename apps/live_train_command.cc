@@ -31,7 +31,6 @@ struct LiveExperimentFile {
   fs::path tag;  // empty: the shipped card
   live::LiveKitchenSpec kitchen;
   std::vector<live::LiveTaskSpec> tasks;
-  std::vector<fs::path> reset_files;  // per task: its reset_psi file (empty: none), kept for --resume
   fs::path whirl_config;
   std::uint64_t seed = 0;
 };
@@ -73,8 +72,7 @@ void ReadKitchen(const YAML::Node& v, const YamlFields& r, LiveExperimentFile* e
   if (!s.IsValid(&why)) r.Fail("kitchen", why);
 }
 
-live::LiveTaskSpec ReadTask(const YAML::Node& v, const YamlFields& r, const std::string& where,
-                            fs::path* reset_file) {
+live::LiveTaskSpec ReadTask(const YAML::Node& v, const YamlFields& r, const std::string& where) {
   r.RequireMap(v, where);
   live::LiveTaskSpec t;
   for (const auto& kv : v) {
@@ -87,8 +85,8 @@ live::LiveTaskSpec ReadTask(const YAML::Node& v, const YamlFields& r, const std:
     else if (name == "start") t.start = fs::absolute(r.ResolvePath(x, key));
     else if (name == "reset") t.reset.note = r.String(x, key);
     else if (name == "reset_psi") {
-      *reset_file = fs::absolute(r.ResolvePath(x, key));
-      t.reset.psi = twin::ReadSamplesJsonl(*reset_file).front();
+      t.reset.psi_file = fs::absolute(r.ResolvePath(x, key));
+      t.reset.psi = twin::ReadSamplesJsonl(t.reset.psi_file).front();
     }
     else if (name == "test") t.evaluate_only = r.Bool(x, key);
     else r.Unknown(key, "name, recording, prior, start, reset, reset_psi, test");
@@ -118,10 +116,7 @@ LiveExperimentFile LoadLiveExperimentYaml(const fs::path& path) {
       ReadKitchen(v, r, &e);
     } else if (key == "tasks") {
       if (!v.IsSequence() || v.size() == 0) r.Fail("tasks", "must be a non-empty list of tasks");
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        e.reset_files.emplace_back();
-        e.tasks.push_back(ReadTask(v[i], r, "tasks[" + std::to_string(i) + "]", &e.reset_files.back()));
-      }
+      for (std::size_t i = 0; i < v.size(); ++i) e.tasks.push_back(ReadTask(v[i], r, "tasks[" + std::to_string(i) + "]"));
     } else if (key == "whirl") {
       e.whirl_config = fs::absolute(r.ResolvePath(v, key));
     } else if (key == "seed") {
@@ -159,14 +154,13 @@ void SaveLiveExperimentYaml(const LiveExperimentFile& e, const fs::path& path) {
   out << YAML::Key << "check_max_deg" << YAML::Value << s.check.limits.max_rotation_rad * 180 / M_PI;
   out << YAML::EndMap;
   out << YAML::Key << "tasks" << YAML::Value << YAML::BeginSeq;
-  for (std::size_t i = 0; i < e.tasks.size(); ++i) {
-    const live::LiveTaskSpec& t = e.tasks[i];
+  for (const live::LiveTaskSpec& t : e.tasks) {
     out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << t.name;
     out << YAML::Key << "recording" << YAML::Value << t.recording.string();
     out << YAML::Key << "prior" << YAML::Value << t.prior.string();
     if (!t.start.empty()) out << YAML::Key << "start" << YAML::Value << t.start.string();
     if (!t.reset.note.empty()) out << YAML::Key << "reset" << YAML::Value << t.reset.note;
-    if (!e.reset_files[i].empty()) out << YAML::Key << "reset_psi" << YAML::Value << e.reset_files[i].string();
+    if (!t.reset.psi_file.empty()) out << YAML::Key << "reset_psi" << YAML::Value << t.reset.psi_file.string();
     if (t.evaluate_only) out << YAML::Key << "test" << YAML::Value << true;
     out << YAML::EndMap;
   }

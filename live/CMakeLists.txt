@@ -17,4 +17,4 @@ target_include_directories(whirl_live PUBLIC
 target_link_libraries(whirl_live
   PUBLIC whirl::learner whirl::link whirl::prior whirl::twin whirl::calibration whirl::common
          nlohmann_json::nlohmann_json opencv_core
-  PRIVATE opencv_imgcodecs opencv_imgproc yaml-cpp)
+  PRIVATE opencv_imgcodecs opencv_imgproc)

@@ -33,4 +33,4 @@ target_include_directories(whirl_sim PUBLIC
 target_link_libraries(whirl_sim
   PUBLIC whirl::learner whirl::link whirl::twin whirl::calibration whirl::common Eigen3::Eigen opencv_core
          nlohmann_json::nlohmann_json
-  PRIVATE whirl::bullet urdfdom::urdfdom_model yaml-cpp opencv_imgproc opencv_imgcodecs)
+  PRIVATE whirl::live whirl::bullet urdfdom::urdfdom_model yaml-cpp opencv_imgproc opencv_imgcodecs)

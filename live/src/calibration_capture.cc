@@ -79,7 +79,6 @@ struct Session {
                                        &rejection);
     if (!o) return rejection.reason.empty() ? std::string("the tag is not seen") : rejection.reason;
     obs.push_back(std::move(*o));
-    out.q_frames.push_back(f.q);
     out.frames.push_back(std::move(f));
     return std::nullopt;
   }
@@ -91,12 +90,12 @@ struct Session {
     const std::string head = "pose " + std::to_string(k) + ": ";
     try {
       MoveTo(robot, model, ik, filter, q, options.move, std::string("the move to pose ") + std::to_string(k));
-    } catch (const MoveRefused& e) {
-      const std::string why = e.what();
-      if (why.find("fails the twin's screen") == std::string::npos) throw std::runtime_error(why);
-      out.skipped.push_back(head + why);
-      Log(head + "skipped: " + why);
+    } catch (const MoveScreenedOut& e) {
+      out.skipped.push_back(head + e.what());
+      Log(head + "skipped: " + e.what());
       return;
+    } catch (const MoveRefused& e) {  // the robot refused or stopped: something is in the way
+      throw std::runtime_error(e.what());
     }
     if (const auto why = CaptureHere(k)) {
       out.skipped.push_back(head + *why);
@@ -195,9 +194,8 @@ calibration::CalibrationCheck CheckCalibrationLive(link::LinkRobot& robot, const
     if (check && check->verdict == calibration::CheckVerdict::kInconclusive) s.Log("inconclusive so far: more poses");
     return check && check->verdict != calibration::CheckVerdict::kInconclusive;
   });
-  if (!check) judge();
-  if (!check) return calibration::CheckCalibration(calibration, options.tag, s.obs, {}, options.limits);  // throws
-  return *check;
+  // Never judged yet (max_poses not on a round): judged now, and its refusal thrown.
+  return check ? *check : calibration::CheckCalibration(calibration, options.tag, s.obs, {}, options.limits);
 }
 
 CalibrationCapture CaptureCalibration(link::LinkRobot& robot, const twin::RobotModel& model,
@@ -245,11 +243,11 @@ void WriteCalibrationDataset(const CalibrationCapture& capture, const twin::Robo
         WriteBinaryFileAtomically(dir / "depth" / name, f.depth_png);
         j["depth"] = std::string("depth/") + name;
       }
-      const Pose X_BM = MountPose(model, capture.q_frames[i], capture.tag.mount_link);
+      const Pose X_BM = MountPose(model, f.q, capture.tag.mount_link);
       const Eigen::Vector3d t = X_BM.translation();
       const Eigen::Vector4d quat = QuaternionXyzw(X_BM);
       j["X_BM"] = {{"translation", {t.x(), t.y(), t.z()}}, {"quaternion_xyzw", {quat[0], quat[1], quat[2], quat[3]}}};
-      j["joints"] = JointMap(model, capture.q_frames[i]);
+      j["joints"] = JointMap(model, f.q);
       j["t"] = f.t_s;
       samples += j.dump() + "\n";
     }

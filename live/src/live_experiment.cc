@@ -1,17 +1,14 @@
 #include "whirl/live/live_experiment.h"
 
-#include <fstream>
 #include <map>
 #include <memory>
 #include <stdexcept>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "whirl/common/file_io.h"
-#include "whirl/common/json_lines.h"
 #include "whirl/live/camera_match.h"
+#include "whirl/live/recorder.h"
 #include "whirl/prior/detections.h"
 #include "whirl/prior/prior_file.h"
 
@@ -20,19 +17,6 @@ namespace whirl::live {
 namespace fs = std::filesystem;
 
 namespace {
-
-// frames.jsonl: the recorded frames' indices and colour images, in order.
-std::vector<std::pair<int, fs::path>> RecordedFrames(const fs::path& recording) {
-  const fs::path file = recording / "frames.jsonl";
-  std::ifstream in(file);
-  if (!in) throw std::invalid_argument(file.string() + ": cannot read (not a `whirl record` folder?)");
-  std::vector<std::pair<int, fs::path>> out;
-  ForEachJsonLine(in, file.string(), [&](const nlohmann::json& j, const JsonLine&) {
-    out.emplace_back(j.at("frame").get<int>(), recording / j.at("image").get<std::string>());
-  });
-  if (out.empty()) throw std::invalid_argument(file.string() + ": no frame recorded");
-  return out;
-}
 
 // The start posture of a task: its joints file, else the one this experiment recorded, else where
 // the robot stands now (recorded for --resume).
@@ -46,12 +30,8 @@ Eigen::VectorXd TaskStart(const LiveTaskSpec& t, const twin::RobotModel& model, 
     return model.PositionsFromMap(twin::LoadJointsYaml(recorded), model.ZeroPositions(), recorded.string());
   }
   const Eigen::VectorXd q = PostureNow(robot);
-  YAML::Emitter out;
-  out << YAML::Comment("task " + t.name + "'s start: where the robot stood when the experiment began");
-  out << YAML::BeginMap;
-  for (const auto& [name, v] : JointMap(model, q)) out << YAML::Key << name << YAML::Value << v;
-  out << YAML::EndMap;
-  WriteTextFileAtomically(recorded, std::string(out.c_str()) + "\n");
+  twin::SaveJointsYaml(JointMap(model, q), recorded,
+                       "task " + t.name + "'s start: where the robot stood when the experiment began");
   if (log) log("task " + t.name + ": its start is where the robot stands now (" + recorded.string() + ")");
   return q;
 }
@@ -82,13 +62,13 @@ std::vector<cv::Mat> RecordedHumanVideo(const fs::path& recording, const calibra
   for (const prior::DetectionFrame& d : detections.frames) by_frame[d.frame] = &d;
   std::vector<cv::Mat> frames;
   std::vector<prior::DetectionFrame> boxes;
-  const auto listed = RecordedFrames(recording);
+  const std::vector<RecordedFrameLine> listed = ReadRecording(recording);
   for (std::size_t i = 0; i < listed.size(); i += static_cast<std::size_t>(std::max(1, stride))) {
-    const auto& [index, path] = listed[i];
-    cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
-    if (image.empty()) throw std::invalid_argument(path.string() + ": cannot read the recorded frame");
+    const RecordedFrameLine& line = listed[i];
+    cv::Mat image = cv::imread(line.image.string(), cv::IMREAD_COLOR);
+    if (image.empty()) throw std::invalid_argument(line.image.string() + ": cannot read the recorded frame");
     frames.push_back(std::move(image));
-    const auto it = by_frame.find(index);
+    const auto it = by_frame.find(line.frame);
     prior::DetectionFrame d;
     if (it != by_frame.end()) d = *it->second;
     d.frame = static_cast<int>(boxes.size());  // MakeHumanVideo pairs them by position

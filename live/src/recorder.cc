@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "whirl/common/file_io.h"
+#include "whirl/common/json_lines.h"
 
 namespace whirl::live {
 
@@ -48,6 +49,24 @@ void WriteFrame(const std::filesystem::path& folder, int index, const LiveFrame&
 }
 
 }  // namespace
+
+std::vector<RecordedFrameLine> ReadRecording(const std::filesystem::path& folder) {
+  const std::filesystem::path file = folder / "frames.jsonl";
+  std::ifstream in(file);
+  if (!in) throw std::invalid_argument(file.string() + ": cannot read (not a `whirl record` folder?)");
+  std::vector<RecordedFrameLine> out;
+  ForEachJsonLine(in, file.string(), [&](const nlohmann::json& j, const JsonLine& line) {
+    RecordedFrameLine f;
+    f.frame = j.at("frame").get<int>();
+    f.t_s = j.at("t").get<double>();
+    f.image = folder / j.at("image").get<std::string>();
+    if (j.contains("sim")) f.extra["sim"] = j["sim"];
+    f.where = line.where;
+    out.push_back(std::move(f));
+  });
+  if (out.empty()) throw std::invalid_argument(file.string() + ": no frame recorded");
+  return out;
+}
 
 RecordSummary RecordVideo(link::LinkRobot& robot, const twin::RobotModel& model, const std::filesystem::path& folder,
                           const RecordOptions& options, const std::atomic<bool>& stop,

@@ -61,9 +61,7 @@ LiveFrame CaptureFrame(link::LinkRobot& robot, const twin::RobotModel& model) {
                                std::to_string(cam.height_px));
     }
   }
-  for (auto it = r.header.begin(); it != r.header.end(); ++it) {
-    if (it.key() == "sim") f.extra[it.key()] = it.value();
-  }
+  if (r.header.contains("sim")) f.extra["sim"] = r.header["sim"];
   return f;
 }
 
@@ -98,7 +96,7 @@ void MoveTo(link::LinkRobot& robot, const twin::RobotModel& model, const twin::S
                                     ? twin::MakeReturnMove(model, ik, q_from, q_target, options.trajectory)
                                     : twin::MakeJointMove(model, ik, q_from, q_target, options.trajectory);
   const auto screened = filter.Check(move, &verdict);
-  if (!screened) throw MoveRefused(what + " fails the twin's screen: " + DescribeVerdict(verdict));
+  if (!screened) throw MoveScreenedOut(what + " fails the twin's screen: " + DescribeVerdict(verdict));
   const twin::RobotVideo video = robot.Execute(*screened, 0);
   if (video.stopped) throw MoveRefused(what + ": the robot stopped: " + video.stop_reason);
   const Eigen::VectorXd q_end = PostureNow(robot);

@@ -1,69 +1,68 @@
 #include "whirl/sim/recording_detector.h"
 
-#include <fstream>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
-#include "whirl/common/json_lines.h"
+#include "whirl/live/recorder.h"
 
 namespace whirl::sim {
 
 namespace {
 
-struct RecordedFrame {
-  int frame = 0;
-  double t_s = 0.0;
-  std::optional<int> demo_frame;
-  std::uint64_t demo_seed = 0;
+// The demonstration frame each recorded frame showed (nullopt: none), from the lines' "sim" fields.
+struct DemoFrame {
+  std::optional<int> frame;
+  std::uint64_t seed = 0;
 };
 
-std::vector<RecordedFrame> ReadRecordedFrames(const Task& task, const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::invalid_argument(file.string() + ": cannot read (not a `whirl record` folder?)");
-  std::vector<RecordedFrame> out;
-  ForEachJsonLine(in, file.string(), [&](const nlohmann::json& j, const JsonLine& line) {
-    RecordedFrame f;
-    f.frame = j.at("frame").get<int>();
-    f.t_s = j.at("t").get<double>();
-    if (j.contains("sim") && j["sim"].contains("demo_frame")) {
-      const nlohmann::json& s = j["sim"];
-      if (s.at("task").get<std::string>() != task.name) {
-        throw std::invalid_argument(line.where + ": a demonstration of task '" + s["task"].get<std::string>() +
-                                    "', not of '" + task.name + "'");
+std::vector<DemoFrame> DemoFrames(const Task& task, const std::vector<live::RecordedFrameLine>& lines) {
+  std::vector<DemoFrame> out;
+  for (const live::RecordedFrameLine& line : lines) {
+    DemoFrame d;
+    try {
+      const nlohmann::json& sim = line.extra.value("sim", nlohmann::json::object());
+      if (sim.contains("demo_frame")) {
+        if (sim.at("task").get<std::string>() != task.name) {
+          throw std::invalid_argument("a demonstration of task '" + sim["task"].get<std::string>() + "', not of '" +
+                                      task.name + "'");
+        }
+        d.frame = sim.at("demo_frame").get<int>();
+        d.seed = sim.at("demo_seed").get<std::uint64_t>();
+        if (!out.empty() && out.back().frame && out.back().seed != d.seed) {
+          throw std::invalid_argument("a second demonstration (seed " + std::to_string(d.seed) + ") in one recording");
+        }
       }
-      f.demo_frame = s.at("demo_frame").get<int>();
-      f.demo_seed = s.at("demo_seed").get<std::uint64_t>();
-      if (!out.empty() && out.back().demo_frame && out.back().demo_seed != f.demo_seed) {
-        throw std::invalid_argument(line.where + ": a second demonstration (seed " + std::to_string(f.demo_seed) +
-                                    ") in one recording");
-      }
+    } catch (const nlohmann::json::exception& e) {
+      throw std::invalid_argument(line.where + ": field 'sim': " + e.what());
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(line.where + ": " + e.what());
     }
-    out.push_back(f);
-  });
-  if (out.empty()) throw std::invalid_argument(file.string() + ": no frame recorded");
+    out.push_back(d);
+  }
   return out;
 }
 
 }  // namespace
 
 prior::Detections DetectRecording(const Task& task, const std::filesystem::path& recording, SimHumanOptions options) {
-  const std::vector<RecordedFrame> frames = ReadRecordedFrames(task, recording / "frames.jsonl");
+  const std::vector<live::RecordedFrameLine> lines = live::ReadRecording(recording);
+  const std::vector<DemoFrame> demo_frames = DemoFrames(task, lines);
   std::unique_ptr<SimulatedHumanDemo> demo;
   prior::Detections out;
-  for (const RecordedFrame& f : frames) {
+  for (std::size_t i = 0; i < lines.size(); ++i) {
     prior::DetectionFrame d;
-    if (f.demo_frame) {
+    if (demo_frames[i].frame) {
       if (!demo) {
-        options.seed = f.demo_seed;
+        options.seed = demo_frames[i].seed;
         demo = std::make_unique<SimulatedHumanDemo>(task, options);
       }
-      d = demo->Frame(*f.demo_frame, false).detections;
+      d = demo->Frame(*demo_frames[i].frame, false).detections;
     }
-    d.frame = f.frame;
-    d.t_s = f.t_s;
+    d.frame = lines[i].frame;
+    d.t_s = lines[i].t_s;
     out.frames.push_back(std::move(d));
   }
   return out;

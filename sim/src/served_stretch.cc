@@ -59,16 +59,30 @@ double ServedStretch::Played(double now_s) const {
   return ready_s_ < 0 ? -1.0 : (now_s - ready_s_) * options_.time_scale;
 }
 
-std::vector<double> ServedStretch::Joints() {
-  if (!moving_ || ready_s_ < 0) return link::WirePositions(robot_, q_now_, false);
+// The model's positions now (along the episode as it plays) and, when asked, whether the gripper
+// is closed.
+Eigen::VectorXd ServedStretch::PositionsNow(bool* gripper_closed) const {
+  bool ignored = false;
+  if (gripper_closed == nullptr) gripper_closed = &ignored;
+  *gripper_closed = false;
+  if (!moving_ || ready_s_ < 0) return q_now_;
   const twin::RobotVideo& v = simulated_->video;
   const double t = Played(now_s_);
   std::size_t i = 0;
   while (i + 1 < v.t_s.size() && v.t_s[i + 1] <= t) ++i;
-  if (i + 1 >= v.t_s.size()) return link::WirePositions(robot_, v.q_robot.back(), simulated_->gripper_closed.back());
+  if (i + 1 >= v.t_s.size()) {
+    *gripper_closed = simulated_->gripper_closed.back();
+    return v.q_robot.back();
+  }
   const double f = std::clamp((t - v.t_s[i]) / (v.t_s[i + 1] - v.t_s[i]), 0.0, 1.0);
-  return link::WirePositions(robot_, v.q_robot[i] + f * (v.q_robot[i + 1] - v.q_robot[i]),
-                             simulated_->gripper_closed[i]);
+  *gripper_closed = simulated_->gripper_closed[i];
+  return v.q_robot[i] + f * (v.q_robot[i + 1] - v.q_robot[i]);
+}
+
+std::vector<double> ServedStretch::Joints() {
+  bool closed = false;
+  const Eigen::VectorXd q = PositionsNow(&closed);
+  return link::WirePositions(robot_, q, closed);
 }
 
 std::optional<link::Refusal> ServedStretch::Accept(const link::JointTrajectory& trajectory, const json& request) {
@@ -181,7 +195,7 @@ void ServedStretch::Finish(double played_s, const std::string* halt_reason) {
 link::CaptureRecord ServedStretch::Capture() {
   if (demo_start_s_ >= 0) return DemoCapture();
   if (!capture_view_) capture_view_ = std::make_unique<SimKitchenView>(task_, robot_, 1.0);
-  const Eigen::VectorXd q = moving_ ? link::ModelPositions(robot_, Names(), Joints()) : q_now_;
+  const Eigen::VectorXd q = PositionsNow(nullptr);
   std::vector<RenderTag> tags;
   if (options_.robot.tag_card) tags.push_back(TagCardAt(*options_.robot.tag_card, robot_, q, task_.X_WB, kLabelTag));
   RgbdOptions rgbd = options_.robot.rgbd;
@@ -203,12 +217,6 @@ link::CaptureRecord ServedStretch::DemoCapture() {
                         link::EncodePng(f.rgbd.depth_mm)};
   c.extra = {{"sim", {{"task", task_.name}, {"demo_frame", frame}, {"demo_seed", demo_->truth().seed}}}};
   return c;
-}
-
-std::vector<std::string> ServedStretch::Names() const {
-  std::vector<std::string> names;
-  for (const link::JointLimits& j : description_.joints) names.push_back(j.name);
-  return names;
 }
 
 }  // namespace whirl::sim

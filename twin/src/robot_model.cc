@@ -16,6 +16,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "mesh_loader.h"
+#include "whirl/common/file_io.h"
 #include "urdf_tree.h"
 
 namespace whirl::twin {
@@ -491,6 +492,15 @@ bool RobotModel::AreAdjacent(int link_a, int link_b) const {
         " is not in robot '" + name_ + "' (" + std::to_string(n) + " links)");
   }
   return adjacent_[static_cast<size_t>(link_a) * n + link_b];
+}
+
+void SaveJointsYaml(const std::map<std::string, double>& joints, const fs::path& path, const std::string& about) {
+  YAML::Emitter out;
+  if (!about.empty()) out << YAML::Comment(about);
+  out << YAML::BeginMap;
+  for (const auto& [name, v] : joints) out << YAML::Key << name << YAML::Value << v;
+  out << YAML::EndMap;
+  WriteTextFileAtomically(path, std::string(out.c_str()) + "\n");
 }
 
 std::map<std::string, double> LoadJointsYaml(const fs::path& path) {

@@ -51,7 +51,6 @@ struct CalibrationCapture {
   calibration::CameraModel camera;  // the robot's capture camera
   calibration::TagConfig tag;
   std::vector<LiveFrame> frames;    // those with the tag seen, the first at the start posture
-  std::vector<Eigen::VectorXd> q_frames;
   /// Per pose not captured or not used: why (the screen's verdict, the tag not seen).
   std::vector<std::string> skipped;
   int poses_tried = 0;

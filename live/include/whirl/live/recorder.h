@@ -11,6 +11,9 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "whirl/live/robot_session.h"
 
@@ -29,6 +32,20 @@ struct RecordSummary {
   double seconds = 0.0;
   double rate_hz = 0.0;
 };
+
+/// One line of a recording's frames.jsonl, as RecordVideo wrote it.
+struct RecordedFrameLine {
+  int frame = 0;
+  double t_s = 0.0;
+  std::filesystem::path image;  // within the recording's folder
+  /// Fields the robot added to the frame (a simulator's "sim"); an empty object for a real robot.
+  nlohmann::json extra = nlohmann::json::object();
+  std::string where;  // "<file>:<line>", for messages
+};
+
+/// Reads `folder`/frames.jsonl. Throws std::invalid_argument naming the file (and line) for a
+/// folder that is not a recording, a malformed line or a recording without frames.
+std::vector<RecordedFrameLine> ReadRecording(const std::filesystem::path& folder);
 
 /// Records into `folder`, which must not exist. Throws std::invalid_argument for bad options or
 /// an existing folder; link::LinkLost (or what CaptureFrame throws) when the robot is lost, after

@@ -48,6 +48,12 @@ class MoveRefused : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The move failed the twin's screen: nothing was sent to the robot.
+class MoveScreenedOut : public MoveRefused {
+ public:
+  using MoveRefused::MoveRefused;
+};
+
 struct MoveOptions {
   twin::TrajectoryOptions trajectory;
   /// Where the move must end: within this of the target (m for prismatic, rad for revolute).
@@ -57,7 +63,7 @@ struct MoveOptions {
 };
 
 /// Moves the robot from where it is to `q_target` by a joint move (twin::MakeJointMove) that the
-/// twin's screen passed. Throws MoveRefused with the screen's reason (what, where, which link)
+/// twin's screen passed. Throws MoveScreenedOut with the screen's reason (what, where, which link)
 /// when it fails the screen, when the robot refuses it or stops on the way (its reason), or when
 /// it ends off the target; link::LinkLost when the robot is lost.
 void MoveTo(link::LinkRobot& robot, const twin::RobotModel& model, const twin::StretchIk& ik,

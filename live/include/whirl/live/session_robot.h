@@ -63,8 +63,9 @@ struct TaskReset {
   /// What the operator resets ("close the drawer"); shown in the prompt.
   std::string note;
   /// A scripted reset: this Ψ from the start posture, screened and executed after each episode,
-  /// instead of asking the operator.
+  /// instead of asking the operator; read from `psi_file` (kept so that --resume reads it again).
   std::optional<twin::Psi> psi;
+  std::filesystem::path psi_file;
 };
 
 /// What the session shares across its tasks: the link's robot, the twin (its scene is replaced

@@ -93,7 +93,7 @@ class ServedStretch : public link::RobotBackend {
   std::unique_ptr<SimulatedHumanDemo> demo_;
   double demo_start_s_ = -1;     // robot clock; -1: no demonstration under way
   link::CaptureRecord DemoCapture();
-  std::vector<std::string> Names() const;  // the description's joints
+  Eigen::VectorXd PositionsNow(bool* gripper_closed) const;  // gripper_closed may be null
   bool moving_ = false;
   double now_s_ = 0;
   double ready_s_ = -1;  // when the worker's episode began to play (robot clock); -1: not yet

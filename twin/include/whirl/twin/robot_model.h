@@ -118,5 +118,8 @@ class RobotModel {
 
 /// Reads joints.yaml (a mapping joint name -> position); throws naming the file and the entry.
 std::map<std::string, double> LoadJointsYaml(const std::filesystem::path& path);
+/// Writes joints.yaml (atomically), headed by the comment `about` when not empty.
+void SaveJointsYaml(const std::map<std::string, double>& joints, const std::filesystem::path& path,
+                    const std::string& about = "");
 
 }  // namespace whirl::twin
