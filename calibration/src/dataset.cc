@@ -147,4 +147,17 @@ CalibrationDataset LoadCalibrationDataset(const std::filesystem::path& folder) {
   return ds;
 }
 
+std::string CalibrationSampleLine(const std::string& image, const std::string& depth, const Pose& X_BM,
+                                  const std::map<std::string, double>& joints, std::optional<double> t_s) {
+  nlohmann::ordered_json j;
+  j["image"] = image;
+  if (!depth.empty()) j["depth"] = depth;
+  const Eigen::Vector3d t = X_BM.translation();
+  const Eigen::Vector4d q = QuaternionXyzw(X_BM);
+  j["X_BM"] = {{"translation", {t.x(), t.y(), t.z()}}, {"quaternion_xyzw", {q[0], q[1], q[2], q[3]}}};
+  j["joints"] = joints;
+  if (t_s) j["t"] = *t_s;
+  return j.dump();
+}
+
 }  // namespace whirl::calibration

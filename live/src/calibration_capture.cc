@@ -5,8 +5,6 @@
 #include <random>
 #include <stdexcept>
 
-#include <nlohmann/json.hpp>
-
 #include "whirl/common/file_io.h"
 
 namespace whirl::live {
@@ -237,19 +235,12 @@ void WriteCalibrationDataset(const CalibrationCapture& capture, const twin::Robo
       char name[32];
       std::snprintf(name, sizeof(name), "%03zu.png", i);
       WriteBinaryFileAtomically(dir / "frames" / name, f.colour_png);
-      nlohmann::ordered_json j;
-      j["image"] = std::string("frames/") + name;
-      if (!f.depth_png.empty()) {
-        WriteBinaryFileAtomically(dir / "depth" / name, f.depth_png);
-        j["depth"] = std::string("depth/") + name;
-      }
-      const Pose X_BM = MountPose(model, f.q, capture.tag.mount_link);
-      const Eigen::Vector3d t = X_BM.translation();
-      const Eigen::Vector4d quat = QuaternionXyzw(X_BM);
-      j["X_BM"] = {{"translation", {t.x(), t.y(), t.z()}}, {"quaternion_xyzw", {quat[0], quat[1], quat[2], quat[3]}}};
-      j["joints"] = JointMap(model, f.q);
-      j["t"] = f.t_s;
-      samples += j.dump() + "\n";
+      if (!f.depth_png.empty()) WriteBinaryFileAtomically(dir / "depth" / name, f.depth_png);
+      samples += calibration::CalibrationSampleLine(std::string("frames/") + name,
+                                                    f.depth_png.empty() ? "" : std::string("depth/") + name,
+                                                    MountPose(model, f.q, capture.tag.mount_link),
+                                                    JointMap(model, f.q), f.t_s) +
+                 "\n";
     }
     WriteTextFileAtomically(dir / "samples.jsonl", samples);
     calibration::SaveCameraYaml(capture.camera, dir / "camera.yaml");

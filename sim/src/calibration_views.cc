@@ -7,7 +7,6 @@
 #include <random>
 #include <stdexcept>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -391,19 +390,12 @@ void WriteCalibrationViews(const CalibrationViews& views, const std::filesystem:
     if (!cv::imwrite((folder / "frames" / name).string(), view.colour_bgr)) {
       throw std::runtime_error((folder / "frames" / name).string() + ": cannot write");
     }
-    nlohmann::ordered_json j;
-    j["image"] = std::string("frames/") + name;
-    if (depth) {
-      if (!cv::imwrite((folder / "depth" / name).string(), view.depth_mm)) {
-        throw std::runtime_error((folder / "depth" / name).string() + ": cannot write");
-      }
-      j["depth"] = std::string("depth/") + name;
+    if (depth && !cv::imwrite((folder / "depth" / name).string(), view.depth_mm)) {
+      throw std::runtime_error((folder / "depth" / name).string() + ": cannot write");
     }
-    const Vector3d t = view.X_BM.translation();
-    const Eigen::Vector4d quat = QuaternionXyzw(view.X_BM);
-    j["X_BM"] = {{"translation", {t.x(), t.y(), t.z()}}, {"quaternion_xyzw", {quat[0], quat[1], quat[2], quat[3]}}};
-    j["joints"] = view.joints;
-    samples += j.dump() + "\n";
+    samples += calibration::CalibrationSampleLine(std::string("frames/") + name,
+                                                  depth ? std::string("depth/") + name : "", view.X_BM, view.joints) +
+               "\n";
     truth_frames += PoseYaml("- X_BM_true", view.X_BM_true);
     char corners[256];
     const auto& c = view.corners_px;

@@ -5,6 +5,7 @@
 /// optionally an aligned depth frame.
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,6 +55,11 @@ void SaveTagYaml(const TagConfig& tag, const std::filesystem::path& path);
 /// Reads a dataset folder. Image and depth paths are resolved against the folder; a missing file
 /// is an error naming samples.jsonl's line. Throws std::invalid_argument.
 CalibrationDataset LoadCalibrationDataset(const std::filesystem::path& folder);
+
+/// One samples.jsonl line (docs/file-formats.md), without its newline: image, depth (omitted when
+/// empty), X_BM, the joints X_BM was computed from, and `t_s` (the robot's clock) when given.
+std::string CalibrationSampleLine(const std::string& image, const std::string& depth, const Pose& X_BM,
+                                  const std::map<std::string, double>& joints, std::optional<double> t_s = {});
 
 /// Depth units of the dataset's depth PNGs (uint16 millimetres).
 inline constexpr double kDatasetDepthScaleMPerUnit = 0.001;
