@@ -9,6 +9,8 @@ add_executable(whirl
   plot.cc
   study_command.cc
   train_command.cc
+  train_experiment.cc
+  train_robots.cc
   prior_command.cc
   prior_study_command.cc
   sim_command.cc

@@ -5,6 +5,7 @@ add_library(whirl_learner
   src/evaluation.cc
   src/experiment_store.cc
   src/policy.cc
+  src/robot_pool.cc
   src/torchscript_encoder.cc
   src/video_encoder.cc
   src/whirl.cc

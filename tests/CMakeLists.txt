@@ -80,7 +80,17 @@ add_test(NAME link.train_equals_in_process
 add_test(NAME link.faults.train
          COMMAND ${WHIRL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/link/faults.py train --kills 25 --samples 16
                  --whirl $<TARGET_FILE:whirl> --task ${PROJECT_SOURCE_DIR}/assets/tasks/drawer_a.yaml)
-set_tests_properties(link.conformance link.faults.watchdog link.train_equals_in_process PROPERTIES TIMEOUT 900)
+# Several robots for one experiment (tests/link/robots.py): one `whirl sim serve` per kitchen, the
+# record sorted equals the in-process run's; then one robot killed for good and another killed and
+# restarted mid-episode, the learner going on without stopping, the record still equal.
+add_test(NAME link.robots.equal
+         COMMAND ${WHIRL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/link/robots.py equal
+                 --whirl $<TARGET_FILE:whirl> --tasks-dir ${PROJECT_SOURCE_DIR}/assets/tasks)
+add_test(NAME link.robots.faults
+         COMMAND ${WHIRL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/link/robots.py faults
+                 --whirl $<TARGET_FILE:whirl> --tasks-dir ${PROJECT_SOURCE_DIR}/assets/tasks)
+set_tests_properties(link.conformance link.faults.watchdog link.train_equals_in_process link.robots.equal
+                     link.robots.faults PROPERTIES TIMEOUT 900)
 set_tests_properties(link.faults.train PROPERTIES TIMEOUT 1800)
 # The bridge on the robot (robot/bridge/, Python): its unit tests, and against its file backend
 # the same conformance suite `whirl sim serve` passes, the hello's joints against the simulator's,
@@ -145,6 +155,7 @@ add_executable(learner_tests
   learner/evaluation_test.cc
   learner/experiment_store_test.cc
   learner/policy_test.cc
+  learner/robot_pool_test.cc
   learner/torchscript_encoder_test.cc
   learner/video_encoder_test.cc
   learner/whirl_config_test.cc

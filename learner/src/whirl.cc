@@ -4,9 +4,12 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <numeric>
 #include <random>
 #include <stdexcept>
+#include <tuple>
 
 #include <opencv2/imgproc.hpp>
 
@@ -133,13 +136,14 @@ Eigen::VectorXf Whirl::Condition(const std::vector<cv::Mat>& human_video) const 
 
 namespace {
 
-void CheckTasks(const WhirlConfig& config, const std::vector<WhirlTask>& tasks) {
+// `pooled`: a pool executes the samples, so that a task needs no robot_io of its own.
+void CheckTasks(const WhirlConfig& config, const std::vector<WhirlTask>& tasks, bool pooled) {
   std::string why;
   if (!config.IsValid(&why)) throw std::invalid_argument("WHIRL config: " + why);
   if (tasks.empty()) throw std::invalid_argument("WHIRL: no tasks");
   for (const WhirlTask& t : tasks) {
     const std::string where = "WHIRL task '" + t.name + "': ";
-    if (!t.robot || !t.ik || !t.filter || !t.robot_io) {
+    if (!t.robot || !t.ik || !t.filter || (!t.robot_io && !pooled)) {
       throw std::invalid_argument(where + "robot, ik, filter and robot_io must be set");
     }
     if (t.human_video.empty()) throw std::invalid_argument(where + "no human video");
@@ -230,28 +234,29 @@ twin::RobotVideo CutVideo(const twin::RobotVideo& video, int n) {
 
 }  // namespace
 
-void Whirl::ScreenAndExecute(const WhirlTask& task, const std::vector<Eigen::VectorXf>& human,
-                             std::uint64_t augment_seed, std::uint64_t seed,
-                             SampleRecord& r) const {
-  try {
-    ScreenAndExecuteOn(task, human, augment_seed, seed, r);
-  } catch (const twin::RobotUnavailable& e) {
-    // Recorded as not executed before the run stops; a resumed run executes it again.
-    r.executed = false;
-    r.robot_error = e.what();
-    store_.Append(r);
-    throw;
-  }
-}
+// One Train call's state. `mutex` guards the store, `recorded`, the policies' draws, the screen
+// and the progress: RunSample runs on several threads with a pool.
+struct Whirl::Run {
+  const std::vector<WhirlTask>& tasks;
+  // Per task: Φ of V's augmented copies, c = Φ(V), and the augmentations' seed.
+  std::vector<std::vector<Eigen::VectorXf>> human;
+  std::vector<Eigen::VectorXf> condition;
+  std::vector<std::uint64_t> augment_seed;
+  // (iteration, task, sample, attempt) → its line in the store (from 1), for every record but
+  // those the robot was lost on: what a resumed run, or a sample dealt again, replays.
+  std::map<std::tuple<int, std::string, int, int>, std::size_t> recorded;
+  const WhirlProgress& progress;
+  std::mutex mutex;
+};
 
-void Whirl::ScreenAndExecuteOn(const WhirlTask& task, const std::vector<Eigen::VectorXf>& human,
-                               std::uint64_t augment_seed, std::uint64_t seed,
-                               SampleRecord& r) const {
+void Whirl::ScreenAndExecute(Run& run, const WhirlTask& task, twin::Robot& robot,
+                             const twin::SuccessJudge* judge, std::uint64_t augment_seed,
+                             std::uint64_t seed, SampleRecord& r) const {
   // The start is where the robot says it is (a robot that does not report: the task's). A person
   // at the robot may skip the sample before it is drawn into a trajectory.
   Eigen::VectorXd q_start;
   try {
-    q_start = task.robot_io->ReportedPositions().value_or(task.q_start);
+    q_start = robot.ReportedPositions().value_or(task.q_start);
   } catch (const twin::SampleSkipped& e) {
     r.verdict = "skipped";
     r.cost = kNaN;
@@ -259,22 +264,26 @@ void Whirl::ScreenAndExecuteOn(const WhirlTask& task, const std::vector<Eigen::V
     r.stop_reason = e.what();
     return;
   }
-  if (const twin::Verdict start = task.filter->CheckStart(q_start); !start.ok) {
-    throw twin::StartPostureRejected("task '" + task.name + "': " + twin::StartPostureMessage(start));
+  std::optional<twin::ScreenedTrajectory> screened;
+  {
+    std::lock_guard<std::mutex> lock(run.mutex);  // the screen keeps scratch space
+    if (const twin::Verdict start = task.filter->CheckStart(q_start); !start.ok) {
+      throw twin::StartPostureRejected("task '" + task.name + "': " + twin::StartPostureMessage(start));
+    }
+    const twin::Trajectory trajectory = twin::MakeTrajectory(*task.robot, *task.ik, q_start, r.psi, task.trajectory);
+    twin::Verdict verdict;
+    screened = task.filter->Check(trajectory, &verdict);
+    r.verdict = verdict.ok ? "ok" : verdict.reason;
+    r.verdict_step = verdict.step;
+    r.verdict_link = verdict.link;
+    r.verdict_detail = verdict.detail;
   }
-  const twin::Trajectory trajectory = twin::MakeTrajectory(*task.robot, *task.ik, q_start, r.psi, task.trajectory);
-  twin::Verdict verdict;
-  const std::optional<twin::ScreenedTrajectory> screened = task.filter->Check(trajectory, &verdict);
-  r.verdict = verdict.ok ? "ok" : verdict.reason;
-  r.verdict_step = verdict.step;
-  r.verdict_link = verdict.link;
-  r.verdict_detail = verdict.detail;
   r.cost = kNaN;
   r.change = kNaN;
   if (!screened) return;
   twin::RobotVideo executed;
   try {
-    executed = task.robot_io->Execute(*screened, DeriveSeed(seed, {2}));
+    executed = robot.Execute(*screened, DeriveSeed(seed, {2}));
   } catch (const twin::SampleSkipped& e) {  // a person chose not to run it: replaced like a rejection
     r.stop_reason = e.what();
     return;
@@ -298,61 +307,104 @@ void Whirl::ScreenAndExecuteOn(const WhirlTask& task, const std::vector<Eigen::V
   // comparing the samples' costs, so each must be measured through the same views. (Seeded per
   // sample, the crops and flips moved the cost more than a drawer's opening did:
   // docs/learner.md, "The cost's augmentations".)
-  r.cost = EncodedVideoCost(encoder_, human, frames, config_.augment, augment_seed);
+  const std::size_t k = static_cast<std::size_t>(&task - run.tasks.data());
+  r.cost = EncodedVideoCost(encoder_, run.human[k], frames, config_.augment, augment_seed);
   r.change = ChangeScore(encoder_, change_frames);
   r.stopped = video.stopped;
   r.stop_reason = video.stop_reason;
-  if (task.judge != nullptr) r.success = task.judge->LastSuccess();
+  if (judge != nullptr) r.success = judge->LastSuccess();
 }
 
-void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& progress) {
-  CheckTasks(config_, tasks);
-  const int K = static_cast<int>(tasks.size());
-  // Per task: c = Φ(V), and Φ of V's augmented copies for the cost (the same views for every
-  // sample of the task: augment_seed).
-  std::vector<std::vector<Eigen::VectorXf>> human(K);
-  std::vector<Eigen::VectorXf> condition(K);
-  std::vector<std::uint64_t> augment_seed(K);
-  for (int k = 0; k < K; ++k) {
-    const std::vector<cv::Mat> video = EvenlySpacedFrames(tasks[k].human_video, config_.video_frames);
-    augment_seed[k] = DeriveSeed(config_.seed, {4, static_cast<std::uint64_t>(k)});
-    condition[k] = Condition(video);
-    human[k] = EncodeCopies(encoder_, video, config_.augment, augment_seed[k]);
+std::optional<Whirl::Executed> Whirl::RunSample(Run& run, int it, int k, int m, twin::Robot& robot,
+                                                const twin::SuccessJudge* judge) const {
+  const WhirlTask& task = run.tasks[k];
+  const int M = task.evaluate_only ? config_.test_samples : config_.samples;
+  std::optional<Executed> out;
+  for (int attempt = 0; attempt < config_.max_attempts && !out; ++attempt) {
+    const std::uint64_t seed = DeriveSeed(config_.seed, {static_cast<std::uint64_t>(it), static_cast<std::uint64_t>(k),
+                                                         static_cast<std::uint64_t>(m), static_cast<std::uint64_t>(attempt)});
+    std::unique_lock<std::mutex> lock(run.mutex);
+    const Draw draw = DrawResidual(config_, it, task.evaluate_only, run.condition[k], seed, bc_.get(), pi_.get(), pi_exp_.get());
+    SampleRecord r = NewRecord(it, task, m, attempt, draw, config_.psi_scale);
+    const auto found = run.recorded.find({it, task.name, m, attempt});
+    if (found != run.recorded.end()) {
+      CheckReplay(store_.records()[found->second - 1], r, found->second, store_.dir() / "record.jsonl");
+      r = store_.records()[found->second - 1];
+    } else {
+      lock.unlock();
+      try {
+        ScreenAndExecute(run, task, robot, judge, run.augment_seed[k], seed, r);
+      } catch (const twin::RobotUnavailable& e) {
+        // Recorded as not executed; a resumed run, or the robot that gets the sample next, runs it again.
+        r.executed = false;
+        r.robot_error = e.what();
+        lock.lock();
+        store_.Append(r);
+        throw;
+      }
+      lock.lock();
+      store_.Append(r);
+      run.recorded[{it, task.name, m, attempt}] = store_.records().size();
+    }
+    if (r.executed) out = Executed{draw.delta, r.cost, r.change, m};
   }
-  const std::vector<SampleRecord> recorded = store_.records();  // a copy: Append grows the store
-  std::size_t replay = 0;
-  for (int it = 0; it < config_.iterations; ++it) {
-    std::vector<std::vector<Executed>> executed(K);
-    for (int k = 0; k < K; ++k) {
-      const WhirlTask& task = tasks[k];
-      const int M = task.evaluate_only ? config_.test_samples : config_.samples;
-      for (int m = 0; m < M; ++m) {
-        for (int attempt = 0; attempt < config_.max_attempts; ++attempt) {
-          const std::uint64_t seed = DeriveSeed(config_.seed, {static_cast<std::uint64_t>(it),
-                                                               static_cast<std::uint64_t>(k),
-                                                               static_cast<std::uint64_t>(m),
-                                                               static_cast<std::uint64_t>(attempt)});
-          const Draw draw = DrawResidual(config_, it, task.evaluate_only, condition[k], seed,
-                                         bc_.get(), pi_.get(), pi_exp_.get());
-          SampleRecord r = NewRecord(it, task, m, attempt, draw, config_.psi_scale);
-          // A sample the robot was lost on stands for nothing: it is executed again.
-          while (replay < recorded.size() && !recorded[replay].robot_error.empty()) ++replay;
-          if (replay < recorded.size()) {
-            CheckReplay(recorded[replay], r, replay + 1, store_.dir() / "record.jsonl");
-            r = recorded[replay++];
-          } else {
-            ScreenAndExecute(task, human[k], augment_seed[k], seed, r);
-            store_.Append(r);
-          }
-          if (r.executed) {
-            if (!task.evaluate_only) executed[k].push_back({draw.delta, r.cost, r.change, m});
-            break;
-          }
-        }
-        if (progress) progress(it, task.name, m + 1, M);
+  std::lock_guard<std::mutex> lock(run.mutex);
+  if (run.progress) run.progress(it, task.name, m + 1, M);
+  return out;
+}
+
+std::vector<std::vector<Whirl::Executed>> Whirl::RunIteration(Run& run, int it, RobotPool* pool) const {
+  const std::size_t K = run.tasks.size();
+  std::vector<int> jobs(K);
+  std::vector<std::vector<std::optional<Executed>>> slots(K);
+  std::vector<std::string> names(K);
+  for (std::size_t k = 0; k < K; ++k) {
+    jobs[k] = run.tasks[k].evaluate_only ? config_.test_samples : config_.samples;
+    slots[k].resize(jobs[k]);
+    names[k] = run.tasks[k].name;
+  }
+  if (pool == nullptr) {
+    for (std::size_t k = 0; k < K; ++k) {
+      for (int m = 0; m < jobs[k]; ++m) {
+        slots[k][m] = RunSample(run, it, static_cast<int>(k), m, *run.tasks[k].robot_io, run.tasks[k].judge);
       }
     }
-    if (!LoadCheckpoint(it)) FitIteration(it, executed, condition);
+  } else {
+    pool->Deal(names, jobs, [&](int k, int m, const PooledRobot& robot) {
+      slots[k][m] = RunSample(run, it, k, m, *robot.robot, robot.judge);  // each slot is one job's
+    });
+  }
+  // Only the training tasks' samples are fitted to, in sample order whatever order they ran in.
+  std::vector<std::vector<Executed>> executed(K);
+  for (std::size_t k = 0; k < K; ++k) {
+    if (run.tasks[k].evaluate_only) continue;
+    for (const std::optional<Executed>& e : slots[k]) {
+      if (e) executed[k].push_back(*e);
+    }
+  }
+  return executed;
+}
+
+void Whirl::Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& progress, RobotPool* pool) {
+  CheckTasks(config_, tasks, pool != nullptr);
+  const int K = static_cast<int>(tasks.size());
+  Run run{tasks, std::vector<std::vector<Eigen::VectorXf>>(K), std::vector<Eigen::VectorXf>(K),
+          std::vector<std::uint64_t>(K), {}, progress, {}};
+  for (int k = 0; k < K; ++k) {
+    const std::vector<cv::Mat> video = EvenlySpacedFrames(tasks[k].human_video, config_.video_frames);
+    run.augment_seed[k] = DeriveSeed(config_.seed, {4, static_cast<std::uint64_t>(k)});
+    run.condition[k] = Condition(video);
+    run.human[k] = EncodeCopies(encoder_, video, config_.augment, run.augment_seed[k]);
+  }
+  // A sample the robot was lost on stands for nothing: it is executed again.
+  const std::vector<SampleRecord>& recorded = store_.records();
+  for (std::size_t i = 0; i < recorded.size(); ++i) {
+    const SampleRecord& r = recorded[i];
+    if (r.robot_error.empty()) run.recorded[{r.iteration, r.task, r.index, r.attempt}] = i + 1;
+  }
+  for (int it = 0; it < config_.iterations; ++it) {
+    const std::vector<std::vector<Executed>> executed = RunIteration(run, it, pool);
+    if (!LoadCheckpoint(it)) FitIteration(it, executed, run.condition);
   }
 }
 

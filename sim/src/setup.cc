@@ -129,7 +129,8 @@ int SamplesPerRun(const learner::WhirlConfig& config, const SimSetup& setup, con
 std::vector<learner::SampleRecord> RunExperiment(const learner::WhirlConfig& config,
                                                  const learner::VideoEncoder& encoder, const SimSetup& setup, const fs::path& dir,
                                                  const std::function<void(int, int)>& progress,
-                                                 const TaskFilter& include, const RobotBinding& bind) {
+                                                 const TaskFilter& include, const RobotBinding& bind,
+                                                 learner::RobotPool* pool) {
   learner::ExperimentStore store = fs::exists(dir / "record.jsonl")
                                        ? learner::ExperimentStore::Resume(dir)
                                        : learner::ExperimentStore::Create(dir);
@@ -146,7 +147,7 @@ std::vector<learner::SampleRecord> RunExperiment(const learner::WhirlConfig& con
   }
   whirl.Train(tasks, [&](int, const std::string&, int, int) {
     if (progress) progress(++done, total);
-  });
+  }, pool);
   return store.records();
 }
 

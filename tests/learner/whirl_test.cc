@@ -9,11 +9,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
 #include <optional>
 #include <random>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -459,6 +461,97 @@ TEST(WhirlResume, ARecordOfAnotherSeedIsRefused) {
   bool killed = false;
   EXPECT_EQ(Wait(pid, &killed), 7);
   fs::remove_all(dir);
+}
+
+
+// A recording robot that is lost (RobotUnavailable) during its `lose_at`-th episode and then does
+// not answer `silent` probes.
+class LosingRobot : public testing::RecordingRobot {
+ public:
+  LosingRobot(int lose_at, int silent) : lose_at_(lose_at), silent_(silent) {}
+  twin::RobotVideo Execute(const twin::ScreenedTrajectory& screened, std::uint64_t episode_seed) override {
+    if (++episodes_ == lose_at_) throw twin::RobotUnavailable("link lost mid-episode");
+    return RecordingRobot::Execute(screened, episode_seed);
+  }
+  std::optional<Eigen::VectorXd> ReportedPositions() override {
+    if (episodes_ >= lose_at_ && silent_ > 0) {
+      --silent_;
+      throw twin::RobotUnavailable("not answering");
+    }
+    return RecordingRobot::ReportedPositions();
+  }
+
+ private:
+  int lose_at_, silent_, episodes_ = 0;
+};
+
+// The record's lines without the robot_error ones, sorted by (iteration, task, sample, attempt).
+std::vector<std::string> SortedRecord(const fs::path& file, int* lost) {
+  std::ifstream in(file);
+  std::vector<std::pair<std::tuple<int, std::string, int, int>, std::string>> rows;
+  *lost = 0;
+  for (std::string line; std::getline(in, line);) {
+    const SampleRecord r = ParseSampleRecord(line, file.string());
+    if (!r.robot_error.empty()) {
+      ++*lost;
+      continue;
+    }
+    rows.push_back({{r.iteration, r.task, r.index, r.attempt}, line});
+  }
+  std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::string> out;
+  for (auto& row : rows) out.push_back(std::move(row.second));
+  return out;
+}
+
+// Three robots at once — two in the drawer's kitchen, one of them lost mid-run — record what one
+// robot per task records one sample after another, and fit the same policies.
+TEST(WhirlPool, RobotsAtOnceRecordWhatOneAfterAnotherDoesAfterSorting) {
+  Bench drawer("drawer_a", false), door("door_a", false);
+  const std::unique_ptr<VideoEncoder> encoder = MakeBuiltinEncoder();
+  WhirlConfig config = Quick();
+  config.iterations = 2;
+  config.samples = 8;
+  config.elites = 3;
+  const fs::path one = whirl::testing::UniqueTempPath("whirl_pool_one");
+  const fs::path many = whirl::testing::UniqueTempPath("whirl_pool_many");
+  fs::remove_all(one);
+  fs::remove_all(many);
+  {
+    ExperimentStore store = ExperimentStore::Create(one);
+    Whirl whirl(config, *encoder, store);
+    whirl.Train({drawer.Task(GreyVideo(100)), door.Task(GreyVideo(140))});
+  }
+  LosingRobot drawer_1(/*lose_at=*/3, /*silent=*/2);
+  testing::RecordingRobot drawer_2, door_1;
+  RobotPoolOptions o;
+  o.probe_period_s = 0.01;
+  RobotPool pool({{"drawer-1", &drawer_1, nullptr, {"drawer_a"}},
+                  {"drawer-2", &drawer_2, nullptr, {"drawer_a"}},
+                  {"door-1", &door_1, nullptr, {"door_a"}}},
+                 o);
+  {
+    ExperimentStore store = ExperimentStore::Create(many);
+    Whirl whirl(config, *encoder, store);
+    whirl.Train({drawer.Task(GreyVideo(100)), door.Task(GreyVideo(140))}, {}, &pool);
+  }
+  int lost_one = 0, lost_many = 0;
+  const std::vector<std::string> want = SortedRecord(one / "record.jsonl", &lost_one);
+  EXPECT_EQ(SortedRecord(many / "record.jsonl", &lost_many), want);
+  EXPECT_EQ(lost_many, 1);
+  EXPECT_GT(drawer_2.received().size(), 0u);
+  EXPECT_GT(drawer_1.received().size(), 0u) << "the lost robot never came back";
+  // Every sample the screen passed reached exactly one robot, once.
+  EXPECT_EQ(drawer_1.received().size() + drawer_2.received().size() + door_1.received().size(),
+            static_cast<std::size_t>(std::count_if(want.begin(), want.end(), [](const std::string& l) {
+              return ParseSampleRecord(l, "record").verdict == "ok";
+            })));
+  for (const char* name : {"checkpoints/iter_000/pi.bin", "checkpoints/iter_001/pi.bin",
+                           "checkpoints/iter_001/pi_exp.bin"}) {
+    EXPECT_EQ(WholeFile(many / name), WholeFile(one / name)) << name;
+  }
+  fs::remove_all(one);
+  fs::remove_all(many);
 }
 
 }  // namespace

@@ -33,6 +33,7 @@
 #include "whirl/learner/agent_agnostic.h"
 #include "whirl/learner/experiment_store.h"
 #include "whirl/learner/policy.h"
+#include "whirl/learner/robot_pool.h"
 #include "whirl/learner/video_encoder.h"
 #include "whirl/twin/action.h"
 #include "whirl/twin/robot.h"
@@ -141,7 +142,8 @@ std::vector<cv::Mat> MakeHumanVideo(const std::vector<cv::Mat>& frames,
 std::vector<cv::Mat> AgentAgnosticRobotVideo(const twin::RobotVideo& video, const WhirlTask& task,
                                              int dilate_px, bool agent_agnostic);
 
-/// Progress: (iteration, task, sample, of samples).
+/// Progress, after each sample is done (replayed or run): (iteration, task, sample index + 1, of
+/// samples). With a pool it is called from the robots' threads, one call at a time.
 using WhirlProgress = std::function<void(int, const std::string&, int, int)>;
 
 class Whirl {
@@ -150,10 +152,17 @@ class Whirl {
   /// tasks (ExperimentStore::Resume): Train replays it.
   Whirl(const WhirlConfig& config, const VideoEncoder& encoder, ExperimentStore& store);
 
-  /// Runs the iterations not yet complete in the store. Throws std::invalid_argument for an
-  /// invalid config or task, and std::runtime_error when the store's record does not match what
-  /// this config draws (another seed or config).
-  void Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& progress = {});
+  /// Runs the iterations not yet complete in the store. Without a pool each task's samples run
+  /// one after the other on its robot_io, and a twin::RobotUnavailable stops the run (the
+  /// sample recorded as not executed). With a pool (robot_pool.h) an iteration's samples are
+  /// dealt to its robots, which execute at once, and a lost robot pauses its tasks only; the
+  /// record is appended as samples finish, and sorted by (iteration, task, sample) it is the same
+  /// whatever the robots and the order they finish in. Either way the policies are fitted when
+  /// every task's samples of the iteration are in. Throws std::invalid_argument for an invalid
+  /// config or task, and std::runtime_error when the store's record does not match what this
+  /// config draws (another seed or config).
+  void Train(const std::vector<WhirlTask>& tasks, const WhirlProgress& progress = {},
+             RobotPool* pool = nullptr);
 
   /// The policies after the last fitted iteration (null before the first fit).
   const CvaePolicy* policy() const { return pi_.get(); }
@@ -165,19 +174,25 @@ class Whirl {
 
  private:
   struct Executed;
-  // Screens the record's Ψ and, when it passes, executes it on the task's robot and scores its
-  // video: fills r's verdict, cost, change and outcome.
-  void ScreenAndExecute(const WhirlTask& task, const std::vector<Eigen::VectorXf>& human,
+  struct Run;
+  // One sample of iteration `it` of task k: its draws, each replayed from the record or screened
+  // and executed on `robot`, until one executes or max_attempts were drawn. Safe to call from
+  // several threads at once (Run's mutex guards the store, the draws and the screen).
+  std::optional<Executed> RunSample(Run& run, int it, int k, int m, twin::Robot& robot,
+                                    const twin::SuccessJudge* judge) const;
+  // Screens the record's Ψ and, when it passes, executes it on `robot` and scores its video:
+  // fills r's verdict, cost, change and outcome.
+  void ScreenAndExecute(Run& run, const WhirlTask& task, twin::Robot& robot, const twin::SuccessJudge* judge,
                         std::uint64_t augment_seed, std::uint64_t seed, SampleRecord& r) const;
-  // ScreenAndExecute's work; a twin::RobotUnavailable from it is recorded by ScreenAndExecute.
-  void ScreenAndExecuteOn(const WhirlTask& task, const std::vector<Eigen::VectorXf>& human,
-                          std::uint64_t augment_seed, std::uint64_t seed, SampleRecord& r) const;
   // The policies of iteration `it`'s checkpoint, when the store holds one (a resumed run).
   bool LoadCheckpoint(int it);
   // Fits π and π_exp (or behaviour cloning's regressor) to the iteration's executed samples and
   // writes the checkpoint.
   void FitIteration(int it, const std::vector<std::vector<Executed>>& executed,
                     const std::vector<Eigen::VectorXf>& condition);
+  // Iteration `it`'s samples of every task, one after the other or dealt to `pool`; per task
+  // the executed ones of the training tasks, in sample order.
+  std::vector<std::vector<Executed>> RunIteration(Run& run, int it, RobotPool* pool) const;
 
   const WhirlConfig& config_;
   const VideoEncoder& encoder_;

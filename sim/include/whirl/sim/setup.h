@@ -90,11 +90,13 @@ using RobotBinding = std::function<void(const Task&, learner::WhirlTask*)>;
 /// work) on `setup` in the store at `dir`: a new one, or — when `dir` already
 /// holds a record — the interrupted run resumed (the record must be what `config` draws).
 /// `progress` gets the samples done of `total` (counting the record's). Returns the record.
-/// Throws twin::RobotUnavailable when a robot is lost (the sample is recorded as not executed).
+/// With `pool` (learner/robot_pool.h) the samples are dealt to its robots (several at once; the
+/// tasks' robot_io are not used). Throws twin::RobotUnavailable when a robot is lost — with a
+/// pool, when a task's robots stayed lost for its wait — (the sample is recorded as not executed).
 std::vector<learner::SampleRecord> RunExperiment(
     const learner::WhirlConfig& config, const learner::VideoEncoder& encoder, const SimSetup& setup, const std::filesystem::path& dir,
     const std::function<void(int done, int total)>& progress = {}, const TaskFilter& include = {},
-    const RobotBinding& bind = {});
+    const RobotBinding& bind = {}, learner::RobotPool* pool = nullptr);
 
 /// Samples an experiment with `config` draws on `setup`'s tasks (train and test), all iterations.
 int SamplesPerRun(const learner::WhirlConfig& config, const SimSetup& setup, const TaskFilter& include = {});
