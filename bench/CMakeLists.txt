@@ -64,3 +64,6 @@ add_executable(fuzz_link fuzz_link.cc)
 target_link_libraries(fuzz_link PRIVATE whirl::link PkgConfig::BENCH_ZMQ CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_test(NAME link.fuzz_20s COMMAND fuzz_link --seconds 20)
 set_tests_properties(link.fuzz_20s PROPERTIES TIMEOUT 300)
+
+add_executable(bench_fit_scaling bench_fit_scaling.cc)
+target_link_libraries(bench_fit_scaling PRIVATE whirl::learner)

@@ -137,6 +137,7 @@ def faults(args, work, task_files, ref):
         servers[2] = serve(args, task_files[1], bind)
         out, _ = learner.communicate(timeout=1200)
         assert learner.returncode == 0, "the learner stopped (%s):\n%s" % (learner.returncode, out)
+        print("".join(line + "\n" for line in out.splitlines() if "robots:" in line), end="")
     finally:
         if learner is not None and learner.poll() is None:
             learner.kill()

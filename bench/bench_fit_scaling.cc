@@ -1,0 +1,43 @@
+// Where the learner saturates with many robots (docs/learner.md, "Several robots"): the fit after
+// each iteration is the one serial step, and it grows with the tasks, since π and π_exp are fitted
+// to every training task's elites. This times one CVAE fit (the learner fits two an iteration) at
+// the shipped settings (200 epochs, batch 32, 3,072-d conditions, 13-d residuals) on the elites of
+// 1, 10 and 100 tasks (10 elites each), on random rows of the learner's shapes, one intra-op
+// thread as the learner runs it. Run: build/bench/bench_fit_scaling [max_tasks]
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+
+#include "whirl/learner/policy.h"
+
+int main(int argc, char** argv) {
+  using whirl::learner::CvaeOptions;
+  using whirl::learner::CvaePolicy;
+  const int max_tasks = argc > 1 ? std::atoi(argv[1]) : 100;
+  if (max_tasks < 1) {
+    std::fprintf(stderr, "usage: bench_fit_scaling [max_tasks >= 1]\n");
+    return 2;
+  }
+  constexpr int kCondition = 3072, kAction = 13, kElites = 10;
+  const CvaeOptions options;
+  std::printf("one CVAE fit (%d epochs, batch %d) on 10 elites a task:\n", options.epochs, options.batch);
+  for (int tasks = 1; tasks <= max_tasks; tasks *= 10) {
+    const int n = tasks * kElites;
+    std::mt19937_64 rng(static_cast<std::uint64_t>(tasks));
+    std::normal_distribution<float> N(0.0f, 1.0f);
+    Eigen::MatrixXf c(n, kCondition), x(n, kAction);
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < kCondition; ++j) c(i, j) = N(rng) / 55.4f;  // unit-norm-ish rows, as Φ's
+      for (int j = 0; j < kAction; ++j) x(i, j) = 0.2f * N(rng);
+    }
+    CvaePolicy pi(kCondition, kAction, options, 1);
+    const auto t0 = std::chrono::steady_clock::now();
+    pi.Fit(c, x, 2);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("  %3d tasks (%4d rows): %7.2f s\n", tasks, n, s);
+    std::fflush(stdout);
+  }
+  return 0;
+}
