@@ -22,7 +22,12 @@ int main(int argc, char** argv) {
   }
   constexpr int kCondition = 3072, kAction = 13, kElites = 10;
   const CvaeOptions options;
-  std::printf("one CVAE fit (%d epochs, batch %d) on 10 elites a task:\n", options.epochs, options.batch);
+  std::printf("one CVAE fit (%d epochs, batch %d) on 10 elites a task (after one untimed fit):\n", options.epochs,
+              options.batch);
+  {  // libtorch's first fit in a process pays for its set-up
+    CvaePolicy warm(kCondition, kAction, options, 0);
+    warm.Fit(Eigen::MatrixXf::Zero(kElites, kCondition), Eigen::MatrixXf::Zero(kElites, kAction), 0);
+  }
   for (int tasks = 1; tasks <= max_tasks; tasks *= 10) {
     const int n = tasks * kElites;
     std::mt19937_64 rng(static_cast<std::uint64_t>(tasks));

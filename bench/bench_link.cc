@@ -100,6 +100,7 @@ std::vector<double> StateIntervals(const link::ClientOptions& options, double se
 struct Options {
   int episodes = 20, frames = 40, points = 30;
   double motion_s = 2.0, state_s = 10.0;
+  double scale = 1.0;  // of the task camera's 640x480: 0.25 is the episodes' 160x120
   std::string json_out;
 };
 
@@ -107,12 +108,23 @@ int Run(const Options& o) {
   const sim::Task task = sim::LoadTaskYaml(std::string(WHIRL_SOURCE_DIR) + "/assets/tasks/drawer_a.yaml");
   const twin::RobotModel robot = twin::RobotModel::LoadUrdf(task.robot_urdf);
   const Eigen::VectorXd q0 = sim::StartPositions(task, robot);
-  // A realistic frame: the kitchen with the robot, at the full 640x480, with the D415's noise.
-  const sim::SimKitchenView view(task, robot, 1.0);
+  // A realistic frame: the kitchen with the robot, at `scale` of 640x480, with the D415's noise.
+  const sim::SimKitchenView view(task, robot, o.scale);
   const sim::RgbdFrame f = view.Render(sim::KitchenPositions(task, task.object_start), &q0, sim::RgbdOptions{});
   const std::string colour = link::EncodePng(f.colour_bgr), depth = link::EncodePng(f.depth_mm);
   std::printf("frame: %dx%d, colour PNG %zu kB, depth PNG %zu kB\n", f.colour_bgr.cols, f.colour_bgr.rows,
               colour.size() / 1000, depth.size() / 1000);
+
+  // The learner's CPU for a frame pair of the result: both PNGs decoded (median of 50).
+  std::vector<double> decode_ms;
+  for (int i = 0; i < 50; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const cv::Mat c = link::DecodePng(colour, CV_8UC3, "colour"), d = link::DecodePng(depth, CV_16UC1, "depth");
+    decode_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    if (c.empty() || d.empty()) throw std::runtime_error("a frame does not decode");
+  }
+  std::sort(decode_ms.begin(), decode_ms.end());
+  std::printf("decoding a frame pair (colour + depth PNG): median %.2f ms\n", decode_ms[decode_ms.size() / 2]);
 
   bench::TimedBackend backend(link::DescribeModel(robot, link::CameraInfoJson(view.camera())),
                               link::WirePositions(robot, q0, false), colour, depth, o.frames, o.motion_s);
@@ -155,6 +167,9 @@ int main(int argc, char** argv) {
   app.add_option("--points", o.points)->capture_default_str();
   app.add_option("--motion-s", o.motion_s, "The robot's own motion time per episode")->capture_default_str();
   app.add_option("--state-s", o.state_s, "How long to record the state stream")->capture_default_str();
+  app.add_option("--scale", o.scale, "The frames' size, of the task camera's 640x480 (0.25: the episodes' 160x120)")
+      ->check(CLI::Range(0.05, 1.0))
+      ->capture_default_str();
   app.add_option("--json", o.json_out);
   CLI11_PARSE(app, argc, argv);
   try {

@@ -24,6 +24,16 @@ from linkpeer import RobotSide  # noqa: E402
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 
 
+def cpu_s(pid):
+    """User + system CPU seconds of a process so far (/proc/PID/stat), or None once it is gone."""
+    try:
+        with open("/proc/%d/stat" % pid) as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return None
+
+
 def run(args, work, n):
     task = os.path.abspath(os.path.join(ROOT, "assets", "tasks", "drawer_a.yaml"))
     serve = [args.whirl, "sim", "serve", "--task", task, "--time-scale", str(args.time_scale)]
@@ -38,13 +48,14 @@ def run(args, work, n):
         learner = subprocess.Popen([args.whirl, "train", "--config", "exp%d.yaml" % n, "--out", out], cwd=work,
                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         record = os.path.join(out, "experiment", "record.jsonl")
-        seen, times = 0, []
+        seen, times, cpu = 0, [], []  # per line: when it appeared, the learner's CPU then
         while learner.poll() is None:
             if os.path.exists(record):
                 with open(record) as f:
                     count = sum(1 for line in f if line.strip())
-                now = time.monotonic()
+                now, used = time.monotonic(), cpu_s(learner.pid)
                 times += [now] * (count - seen)
+                cpu += [used] * (count - seen)
                 seen = count
             time.sleep(0.05)
         text = learner.stdout.read()
@@ -58,9 +69,12 @@ def run(args, work, n):
     span = times[-1] - times[0]
     # The first line appears when the first sample is done: the span covers executed - 1 samples' time.
     per_minute = (executed - 1) / span * 60.0
-    print("%d server(s): %d samples executed (%d lines) in %.1f s: %.2f samples per minute" %
-          (n, executed, len(lines), span, per_minute), flush=True)
-    return {"servers": n, "executed": executed, "lines": len(lines), "span_s": span, "per_minute": per_minute}
+    # The learner's CPU per sample over the same span: screen, link, masks, cost, fits, record.
+    learner_cpu = (cpu[-1] - cpu[0]) / (executed - 1) if None not in (cpu[0], cpu[-1]) else float("nan")
+    print("%d server(s): %d samples executed (%d lines) in %.1f s: %.2f samples per minute; the learner's CPU "
+          "%.3f s a sample" % (n, executed, len(lines), span, per_minute, learner_cpu), flush=True)
+    return {"servers": n, "executed": executed, "lines": len(lines), "span_s": span, "per_minute": per_minute,
+            "learner_cpu_s_per_sample": learner_cpu}
 
 
 def main():
