@@ -8,6 +8,9 @@ add_executable(whirl
   live_train_command.cc
   plot.cc
   study_command.cc
+  study_options.cc
+  study_outputs.cc
+  study_slurm.cc
   train_command.cc
   prior_command.cc
   prior_study_command.cc

@@ -1,5 +1,6 @@
 // `whirl study`: the command line, the threads and the printing; the study itself is
-// sim/study.h. An interrupted study resumes: run the same command again.
+// sim/study.h. An interrupted study resumes: run the same command again. On a Slurm cluster
+// (--slurm, --cell, --merge): apps/study_slurm.h.
 
 #include <algorithm>
 #include <atomic>
@@ -10,39 +11,30 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "commands.h"
-#include "plot.h"
 #include "progress.h"
+#include "study_options.h"
+#include "study_outputs.h"
+#include "study_slurm.h"
 #include "whirl/common/file_io.h"
 #include "whirl/learner/evaluation.h"
 #include "whirl/learner/experiment_store.h"
 #include "whirl/learner/whirl.h"
 #include "whirl/sim/setup.h"
 #include "whirl/sim/study.h"
+#include "whirl/sim/study_cells.h"
 #include "whirl/sim/task.h"
 
 namespace whirl::apps {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct StudyOptions {
-  int seeds = 3;
-  std::uint64_t first_seed = 0;
-  std::string out;
-  std::string config;
-  std::string tasks_dir = std::string(WHIRL_ASSETS_DIR) + "/tasks";
-  std::vector<std::string> tasks;  // names; empty: every task in tasks_dir
-  std::vector<std::string> methods = {"WHIRL", "no exploration", "no agent-agnostic", "BC"};
-  int threads = 2;
-  bool quick = false;
-  bool no_session_gap = false;
-};
 
 // The seeds run on `options.threads` threads; each seed's counts, or the first seed's error.
 std::vector<sim::StudySeedResult> RunSeeds(const StudyOptions& options,
@@ -82,7 +74,7 @@ std::vector<sim::StudySeedResult> RunSeeds(const StudyOptions& options,
         try {
           results[i] = sim::RunStudySeed(seed, task_files, methods, encoder,
                                          out / ("seed_" + std::to_string(seed)),
-                                         options.quick ? 12 : 20, !options.no_session_gap, callbacks);
+                                         StudyCalibrationPoses(options), !options.no_session_gap, callbacks);
         } catch (const std::exception& e) {
           errors[i] = e.what();
           print("seed " + std::to_string(seed) + " failed: " + e.what());
@@ -99,41 +91,15 @@ std::vector<sim::StudySeedResult> RunSeeds(const StudyOptions& options,
   return results;
 }
 
-// The Table 1 shape on stdout: a row per method, the last iteration's rate per type and split.
-void PrintTable(const std::vector<sim::StudyMethod>& methods, const sim::StudyTables& tables) {
-  std::printf("\n%-18s", "method");
-  for (const sim::StudyCell& c : tables.cells) std::printf(" %18s", c.key().c_str());
-  std::printf("\n");
-  for (const sim::StudyMethod& m : methods) {
-    std::printf("%-18s", m.name.c_str());
-    for (const sim::StudyCell& c : tables.cells) {
-      std::printf(" %18s", tables.rates.at(m.name).at(c.key()).c_str());
-    }
-    std::printf("\n");
-  }
-}
-
-void RunStudy(const StudyOptions& options) {
+void RunStudy(const StudyOptions& given) {
   const auto start = std::chrono::steady_clock::now();
-  if (options.seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
-  learner::WhirlConfig base =
-      options.config.empty() ? learner::WhirlConfig{} : learner::LoadWhirlConfigYaml(options.config);
-  if (options.quick) {
-    base.iterations = 2;
-    base.samples = 6;
-    base.elites = 3;
-    base.test_samples = 3;
-    base.cvae.epochs = 50;
-  }
+  if (given.seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
+  const StudyOptions options = SaveStudy(given, false);
+  const learner::WhirlConfig base = StudyBaseConfig(options);
   const std::vector<sim::StudyMethod> methods = sim::StudyMethods(base, options.methods);
   // One encoder for every seed and method (loaded before any work: a bad module stops it here).
   const std::unique_ptr<learner::VideoEncoder> encoder = learner::MakeEncoder(base.encoder);
-  std::vector<fs::path> task_files;
-  if (options.tasks.empty()) {
-    for (const sim::Task& t : sim::LoadTasks(options.tasks_dir)) task_files.push_back(t.file);
-  } else {
-    for (const std::string& n : options.tasks) task_files.push_back(fs::path(options.tasks_dir) / (n + ".yaml"));
-  }
+  const std::vector<fs::path> task_files = StudyTaskFiles(options);
   const fs::path out(options.out);
   fs::create_directories(out);
   std::mutex print_mutex;
@@ -148,29 +114,40 @@ void RunStudy(const StudyOptions& options) {
         " tasks, methods: " + names_text + "; encoder " + learner::Describe(base.encoder));
 
   const std::vector<sim::StudySeedResult> results = RunSeeds(options, task_files, methods, *encoder, out, print);
-  const std::string command = "whirl study --seeds " + std::to_string(options.seeds) + " --first-seed " +
-                              std::to_string(options.first_seed) + (options.quick ? " --quick" : "");
-  Json json = sim::StudyResults(results, methods, base, command);
-  json["about"]["session_gap"] = !options.no_session_gap;
-  const sim::StudyTables tables = sim::AddStudyIntervals(json, results, methods);
-  WriteTextFileAtomically(out / "results.json", json.dump(2) + "\n");
-  std::vector<std::string> names;
-  for (const sim::StudyMethod& m : methods) names.push_back(m.name);
-  // The paper's Table 1 (Bahl et al. 2022, training instances, a real Stretch, 30 trials each),
-  // drawn at the last iteration beside the study's curves.
-  const ReferenceValues table1 = {{"WHIRL", {{"drawer", 0.83}, {"door", 0.92}}},
-                                  {"no exploration", {{"drawer", 0.60}, {"door", 0.73}}},
-                                  {"no agent-agnostic", {{"drawer", 0.47}, {"door", 0.53}}},
-                                  {"BC", {{"drawer", 0.53}, {"door", 0.30}}}};
-  DrawLearningCurves(json, names, "whirl study: success per iteration, pooled over seeds", base.iterations,
-                     out / "learning_curves.png", table1, "paper, Table 1");
+  // A cell file per (seed, method), as a cluster's cells write them: `whirl study --merge` of
+  // this folder gives these results again.
+  for (const sim::StudySeedResult& r : results) {
+    for (const sim::StudyMethod& m : methods) sim::WriteCellResult(out, r, m.name, StudyJson(options), std::nullopt);
+  }
   const int seconds = static_cast<int>(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  PrintTable(methods, tables);
-  WriteTextFileAtomically(out / "summary.md", sim::StudySummaryMarkdown(command, seconds, base.iterations,
-                                                                        methods, tables));
+  WriteStudyOutputs(options, base, methods, results, seconds, "", out);
   std::printf("\nwrote results.json, summary.md, learning_curves.png and an experiment per seed and method to %s\n",
               out.string().c_str());
+}
+
+// A study on a Slurm cluster (docs/cluster.md).
+void AddSlurmOptions(CLI::App* cmd, StudyOptions* o) {
+  const std::string group = "On a Slurm cluster (docs/cluster.md)";
+  CLI::Option* slurm = cmd->add_flag("--slurm", o->slurm,
+                                     "Submit the study with sbatch: an array job of cells (seed, method) and a "
+                                     "merge job after it; then return")->group(group);
+  cmd->add_flag("--slurm-script-only", o->slurm_script_only,
+                "Write the study and its job scripts into --out without submitting them")->group(group);
+  cmd->add_option("--slurm-option", o->slurm_options,
+                  "An #SBATCH line for both jobs, e.g. --slurm-option=--partition=cpu (repeatable)")
+      ->group(group)->allow_extra_args(false);
+  CLI::Option* cell = cmd->add_option("--cell", o->cell,
+                                      "Run cell I of the study saved in --out (what each array task runs)")
+                          ->group(group)->check(CLI::NonNegativeNumber);
+  CLI::Option* merge = cmd->add_option("--merge", o->merge,
+                                       "Merge the cells of the study in DIR into its results.json and summary.md")
+                           ->group(group)->type_name("DIR");
+  cmd->add_flag("--slurm-resubmit", o->slurm_resubmit,
+                "With --merge (the merge job): submit cells not done again, with a new merge job, at most " +
+                    std::to_string(kSlurmResubmissions) + " times")->group(group)->needs(merge);
+  merge->excludes(slurm)->excludes(cell);
+  cell->excludes(slurm);
 }
 
 }  // namespace
@@ -182,7 +159,7 @@ void AddStudyCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--seeds", o->seeds, "Seeds (demonstrations, calibration views, learner)")->capture_default_str();
   cmd->add_option("--first-seed", o->first_seed, "First seed")
       ->check(kSeedValidator)->capture_default_str();
-  cmd->add_option("--out", o->out, "Output folder (an interrupted study there is resumed)")->required();
+  cmd->add_option("--out", o->out, "Output folder (an interrupted study there is resumed)");
   cmd->add_option("--config", o->config, "WHIRL's parameters (YAML, as assets/config/whirl.yaml)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--tasks-dir", o->tasks_dir, "Folder of task YAMLs")->capture_default_str();
@@ -192,8 +169,19 @@ void AddStudyCommand(CLI::App& app, int* exit_code) {
   cmd->add_flag("--quick", o->quick, "2 iterations of 6 samples (3 per test task): a check, not a measurement");
   cmd->add_flag("--no-session-gap", o->no_session_gap,
                 "The human's and the robot's sessions alike (the simulated kitchen before the gap)");
+  AddSlurmOptions(cmd, o.get());
   cmd->callback([=] {
-    RunStudy(*o);
+    if (!o->merge.empty()) {
+      MergeStudyCommand(*o);
+    } else if (o->out.empty()) {
+      throw std::invalid_argument("--out is required (or --merge DIR)");
+    } else if (o->cell >= 0) {
+      RunStudyCellCommand(*o);
+    } else if (o->slurm || o->slurm_script_only) {
+      SubmitStudyToSlurm(*o);
+    } else {
+      RunStudy(*o);
+    }
     *exit_code = 0;
   });
 }

@@ -27,6 +27,7 @@ add_library(whirl_sim
   src/sim_task.cc
   src/simulated_robot.cc
   src/study.cc
+  src/study_cells.cc
   src/tag_image.cc
   src/task.cc
 )

@@ -103,6 +103,14 @@ StudySeedResult RunStudySeed(std::uint64_t seed, const std::vector<fs::path>& ta
                              const std::vector<StudyMethod>& methods, const learner::VideoEncoder& encoder,
                              const fs::path& dir,
                              int calibration_poses, bool session_gap, const StudySeedCallbacks& callbacks) {
+  return RunStudySeedIn(seed, task_files, methods, encoder, dir, dir / "calibration", calibration_poses,
+                        session_gap, callbacks);
+}
+
+StudySeedResult RunStudySeedIn(std::uint64_t seed, const std::vector<fs::path>& task_files,
+                               const std::vector<StudyMethod>& methods, const learner::VideoEncoder& encoder,
+                               const fs::path& dir, const fs::path& calibration_dir, int calibration_poses,
+                               bool session_gap, const StudySeedCallbacks& callbacks) {
   const auto print = [&](const std::string& line) {
     if (callbacks.print) callbacks.print(line);
   };
@@ -113,7 +121,7 @@ StudySeedResult RunStudySeed(std::uint64_t seed, const std::vector<fs::path>& ta
   so.calibration_seed = seed;
   so.demo_seed = seed + 1;
   so.gap.enabled = session_gap;
-  const SimSetup setup(task_files, dir / "calibration", so, [&](const std::string& line) {
+  const SimSetup setup(task_files, calibration_dir, so, [&](const std::string& line) {
     print("  seed " + std::to_string(seed) + ": " + line);
   });
   r.prior = setup.PriorSummary();
@@ -288,10 +296,11 @@ void CellTable(std::ostringstream& md, const StudyCellTable& table, const std::s
 
 std::string StudySummaryMarkdown(const std::string& command, int seconds, int iterations,
                                  const std::vector<StudyMethod>& methods, const StudyTables& tables,
-                                 int resamples) {
+                                 int resamples, const std::string& time_note) {
   std::ostringstream md;
-  md << "# whirl study\n\n`" << command << "`, " << seconds
-     << " s. Success at each method's last iteration (WHIRL and its ablations: iteration "
+  md << "# whirl study\n\n`" << command << "`, " << seconds << " s"
+     << (time_note.empty() ? "" : " " + time_note)
+     << ". Success at each method's last iteration (WHIRL and its ablations: iteration "
      << iterations - 1 << "; BC: its one fit), pooled over seeds and instances; iteration 0 "
      << "in brackets.\n\n";
   CellTable(md, tables.rates, "", methods, tables.cells);

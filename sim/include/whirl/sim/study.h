@@ -66,6 +66,12 @@ StudySeedResult RunStudySeed(std::uint64_t seed, const std::vector<std::filesyst
                              const std::vector<StudyMethod>& methods, const learner::VideoEncoder& encoder,
                              const std::filesystem::path& dir, int calibration_poses, bool session_gap,
                              const StudySeedCallbacks& callbacks = {});
+/// RunStudySeed with the setup in `calibration_dir` instead of `dir`/calibration (a study cell's
+/// own: sim/study_cells.h).
+StudySeedResult RunStudySeedIn(std::uint64_t seed, const std::vector<std::filesystem::path>& task_files,
+                               const std::vector<StudyMethod>& methods, const learner::VideoEncoder& encoder,
+                               const std::filesystem::path& dir, const std::filesystem::path& calibration_dir,
+                               int calibration_poses, bool session_gap, const StudySeedCallbacks& callbacks = {});
 
 /// results.json before the intervals: about {command, note, seeds, iterations, samples,
 /// test_samples, per_seed}, and per method type → split → the rates pooled over seeds (every
@@ -95,10 +101,11 @@ struct StudyTables {
 StudyTables AddStudyIntervals(Json& results, const std::vector<StudySeedResult>& seeds,
                               const std::vector<StudyMethod>& methods, int resamples = 2000);
 
-/// summary.md: the command and its time, the rate table, the interval table, the differences.
+/// summary.md: the command and its time (`seconds`, then `time_note` when not empty: how a merged
+/// study's time was counted), the rate table, the interval table, the differences.
 std::string StudySummaryMarkdown(const std::string& command, int seconds, int iterations,
                                  const std::vector<StudyMethod>& methods, const StudyTables& tables,
-                                 int resamples = 2000);
+                                 int resamples = 2000, const std::string& time_note = "");
 
 /// A rate as "NN %", or "—" for null.
 std::string Percent(const Json& rate);
