@@ -207,7 +207,7 @@ void MergeStudyCommand(const StudyOptions& given) {
     const std::vector<int> missing = sim::MissingCells(dir, cells, study);
     const int round = Submissions(dir);
     if (!missing.empty() && round <= kSlurmResubmissions) {
-      std::printf("whirl study --merge: %s: %zu cells not done (%s); submitting them again (resubmission %d of %d)\n",
+      std::printf("whirl study --merge: %s: cells not done: %zu (%s); submitting them again (resubmission %d of %d)\n",
                   NowText().c_str(), missing.size(), ArrayList(missing).c_str(), round, kSlurmResubmissions);
       Submit(dir, missing);
       return;

@@ -13,6 +13,9 @@ packages=(
   python3-yaml  # the live session tests read calibration.yaml and the task files (tests/live/)
   python3-torch python3-torchvision  # scripts/export-encoders.py: r3d_18 / resnet18 as TorchScript (cli.torchscript_encoders)
   libfcl-dev liboctomap-dev  # bench_screen_fcl only: the screen beside FCL (docs/twin.md)
+  # --- whirl study on a Slurm cluster: the cli.study_slurm test's single-node Slurm (docs/cluster.md)
+  slurm-wlm munge
+  # --- end
 )
 
 missing=()

@@ -19,8 +19,10 @@ id munge >/dev/null 2>&1 || die "no munge user: install munge (scripts/install-d
 mkdir -p "$1"
 dir=$(cd "$1" && pwd)
 [ ! -f "$dir/slurmctld.pid" ] || die "$dir holds a cluster already (scripts/slurm-stop.sh $dir first)"
-# The munge user must reach DIR/munge.
+# The munge user must reach DIR/munge (and every user's sbatch its socket).
 chmod 755 "$dir"
+runuser -u munge -- test -x "$dir" ||
+  die "the munge user cannot enter $dir: let others enter its parent folders (chmod o+x)"
 # The key private to munge; its socket in a folder everyone may enter (any user's sbatch).
 mkdir -p "$dir/munge" "$dir/munge-socket" "$dir/ctld" "$dir/d"
 chown munge:munge "$dir/munge" "$dir/munge-socket"
