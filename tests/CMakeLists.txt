@@ -188,8 +188,10 @@ set_tests_properties(cli.torchscript_encoders PROPERTIES TIMEOUT 900)
 # libtorch stays in its own translation unit (see the top-level CMakeLists.txt, "Unity builds").
 set_source_files_properties(learner/torchscript_encoder_test.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
-# --- whirl study on a Slurm cluster (docs/cluster.md): a real single-node Slurm started and
-# stopped by scripts/slurm-start.sh and slurm-stop.sh; skipped (77) when not root.
+# --- whirl study on a Slurm cluster (docs/cluster.md): the cells and their merge on counts made
+# by hand, and a real single-node Slurm started and stopped by scripts/slurm-start.sh and
+# slurm-stop.sh (skipped, 77, when not root).
+target_sources(sim_tests PRIVATE sim/study_cells_test.cc)
 add_test(NAME cli.study_slurm
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_slurm_cli_test.sh $<TARGET_FILE:whirl>)
 set_tests_properties(cli.study_slurm PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
