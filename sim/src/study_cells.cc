@@ -1,6 +1,7 @@
 #include "whirl/sim/study_cells.h"
 
 #include <chrono>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -118,12 +119,13 @@ void PrintResumed(const fs::path& cell_dir, const std::string& name,
 }  // namespace
 
 void WriteCellResult(const fs::path& out, const StudySeedResult& seed_result, const std::string& method,
-                     const Json& study, std::optional<double> seconds) {
+                     const Json& study, std::optional<CellTime> time) {
   Json j;
   j["seed"] = seed_result.seed;
   j["method"] = method;
   j["study"] = study;
-  j["seconds"] = seconds ? Json(*seconds) : Json(nullptr);
+  j["seconds"] = time ? Json(time->wall) : Json(nullptr);
+  j["cpu_seconds"] = time ? Json(time->cpu) : Json(nullptr);
   j["prior"] = seed_result.prior;
   j["counts"] = MethodJson(seed_result, method);
   WriteTextFileAtomically(CellFile(out, {seed_result.seed, method}), j.dump(1) + "\n");
@@ -135,12 +137,14 @@ StudySeedResult RunStudyCell(const StudyCellId& cell, const std::vector<fs::path
                              const StudySeedCallbacks& callbacks) {
   if (method.name != cell.method) throw std::invalid_argument("cell of " + cell.method + " given " + method.name);
   const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   const fs::path dir = CellDir(out, cell);
   PrintResumed(dir, "seed " + std::to_string(cell.seed) + ", " + cell.method, callbacks.print);
   const StudySeedResult r = RunStudySeedIn(cell.seed, task_files, {method}, encoder, dir.parent_path(),
                                            dir / "calibration", calibration_poses, session_gap, callbacks);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  WriteCellResult(out, r, cell.method, study, seconds);
+  const CellTime time{std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                      static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC};
+  WriteCellResult(out, r, cell.method, study, time);
   return r;
 }
 

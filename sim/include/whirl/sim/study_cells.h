@@ -42,10 +42,16 @@ StudySeedResult RunStudyCell(const StudyCellId& cell, const std::vector<std::fil
                              const std::filesystem::path& out, int calibration_poses, bool session_gap,
                              const Json& study, const StudySeedCallbacks& callbacks = {});
 
+/// A cell's run: wall and CPU seconds (of the process: the encoder's threads count).
+struct CellTime {
+  double wall = 0.0, cpu = 0.0;
+};
+
 /// Writes `method`'s part of a seed's result to the cell's cell.json (atomically): the
-/// single-machine study writes them too, so that its folder merges like a cluster's.
+/// single-machine study writes them too (without a time), so that its folder merges like a
+/// cluster's.
 void WriteCellResult(const std::filesystem::path& out, const StudySeedResult& seed_result,
-                     const std::string& method, const Json& study, std::optional<double> seconds);
+                     const std::string& method, const Json& study, std::optional<CellTime> time);
 
 /// The indices of the cells without a cell.json, or whose cell.json is of another study.
 std::vector<int> MissingCells(const std::filesystem::path& out, const std::vector<StudyCellId>& cells,
