@@ -94,11 +94,12 @@ std::vector<sim::StudySeedResult> RunSeeds(const StudyOptions& options,
 void RunStudy(const StudyOptions& given) {
   const auto start = std::chrono::steady_clock::now();
   if (given.seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
-  const StudyOptions options = SaveStudy(given, false);
-  const learner::WhirlConfig base = StudyBaseConfig(options);
-  const std::vector<sim::StudyMethod> methods = sim::StudyMethods(base, options.methods);
+  const learner::WhirlConfig base = StudyBaseConfig(given);
+  const std::vector<sim::StudyMethod> methods = sim::StudyMethods(base, given.methods);
   // One encoder for every seed and method (loaded before any work: a bad module stops it here).
   const std::unique_ptr<learner::VideoEncoder> encoder = learner::MakeEncoder(base.encoder);
+  // Saved for `whirl study --merge` of this folder (docs/cluster.md).
+  const StudyOptions options = SaveStudy(given, false);
   const std::vector<fs::path> task_files = StudyTaskFiles(options);
   const fs::path out(options.out);
   fs::create_directories(out);

@@ -20,6 +20,7 @@
 #include "whirl/common/file_io.h"
 #include "whirl/learner/evaluation.h"
 #include "whirl/sim/study_cells.h"
+#include "whirl/sim/task.h"
 
 namespace whirl::apps {
 namespace {
@@ -139,9 +140,12 @@ void SubmitStudyToSlurm(const StudyOptions& given) {
     throw std::invalid_argument("--out '" + o.out + "': a Slurm study's folder may not hold blanks, quotes or %");
   }
   if (o.seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
+  // Everything a cell reads checked here, before anything is submitted.
+  const learner::WhirlConfig base = StudyBaseConfig(o);
+  const std::vector<sim::StudyMethod> methods = sim::StudyMethods(base, o.methods);
+  for (const fs::path& f : StudyTaskFiles(o)) sim::LoadTaskYaml(f);
+  learner::MakeEncoder(base.encoder);
   const StudyOptions saved = SaveStudy(o, true);
-  const learner::WhirlConfig base = StudyBaseConfig(saved);
-  const std::vector<sim::StudyMethod> methods = sim::StudyMethods(base, saved.methods);
   const std::vector<sim::StudyCellId> cells = sim::StudyCellIds(saved.first_seed, saved.seeds, methods);
   const fs::path dir(o.out);
   WriteJobScripts(dir, o.slurm_options);

@@ -7,7 +7,8 @@
 # their records, and the merged results.json and learning_curves.png equal a single-machine
 # `whirl study` with the same seeds byte for byte, summary.md too but for its time, and every
 # record equals the single-machine one. Also: the refusals of bad --cell, --merge and --slurm
-# arguments, and --slurm-script-only submitting nothing.
+# arguments (a task that is not there, before anything is saved or submitted), and
+# --slurm-script-only submitting nothing.
 # Needs root (slurmd, munged); exits 77 (skipped) otherwise.
 # Usage: study_slurm_cli_test.sh PATH/TO/whirl
 whirl="$1"
@@ -50,6 +51,9 @@ expect_text "$work/out" "sbatch --parsable --array=0-3" "the submit command prin
 [ -z "$(squeue -h)" ] || fail "--slurm-script-only submitted a job"
 expect_code 2 "--slurm with other seeds into the same folder" -- "$whirl" study --slurm "${study[@]}" 3 --out "$work/c"
 expect_text "$work/err" "study.json: the study there has another 'seeds' (2, not 3)" "the other study named"
+expect_code 2 "--slurm with a task that is not there" -- "$whirl" study --slurm --quick --tasks drawer_zz --out "$work/bad"
+expect_text "$work/err" "drawer_zz.yaml: file not found" "the missing task named"
+[ ! -e "$work/bad/study.json" ] && [ -z "$(squeue -h)" ] || fail "a refused --slurm saved or submitted something"
 expect_code 2 "--cell out of range" -- "$whirl" study --cell 4 --out "$work/c"
 expect_text "$work/err" "--cell 4: the study in $work/c has 4 cells (0..3)" "the cells counted"
 
