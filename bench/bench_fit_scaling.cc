@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <vector>
 
 #include "whirl/learner/policy.h"
 
@@ -16,6 +17,7 @@ int main(int argc, char** argv) {
   using whirl::learner::CvaeOptions;
   using whirl::learner::CvaePolicy;
   const int max_tasks = argc > 1 ? std::atoi(argv[1]) : 100;
+  const float scale = argc > 2 ? static_cast<float>(std::atof(argv[2])) : 1.0f / 55.4f;
   if (max_tasks < 1) {
     std::fprintf(stderr, "usage: bench_fit_scaling [max_tasks >= 1]\n");
     return 2;
@@ -34,14 +36,17 @@ int main(int argc, char** argv) {
     std::normal_distribution<float> N(0.0f, 1.0f);
     Eigen::MatrixXf c(n, kCondition), x(n, kAction);
     for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < kCondition; ++j) c(i, j) = N(rng) / 55.4f;  // unit-norm-ish rows, as Φ's
+      for (int j = 0; j < kCondition; ++j) c(i, j) = N(rng) * scale;
       for (int j = 0; j < kAction; ++j) x(i, j) = 0.2f * N(rng);
     }
-    CvaePolicy pi(kCondition, kAction, options, 1);
-    const auto t0 = std::chrono::steady_clock::now();
-    pi.Fit(c, x, 2);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("  %3d tasks (%4d rows): %7.2f s\n", tasks, n, s);
+    std::vector<double> runs;
+    for (int rep = 0; rep < 3; ++rep) {
+      CvaePolicy pi(kCondition, kAction, options, 1);
+      const auto t0 = std::chrono::steady_clock::now();
+      pi.Fit(c, x, 2);
+      runs.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::printf("  %3d tasks (%4d rows): runs %.2f %.2f %.2f s\n", tasks, n, runs[0], runs[1], runs[2]);
     std::fflush(stdout);
   }
   return 0;

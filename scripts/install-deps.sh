@@ -14,7 +14,7 @@ packages=(
   python3-torch python3-torchvision  # scripts/export-encoders.py: r3d_18 / resnet18 as TorchScript (cli.torchscript_encoders)
   libfcl-dev liboctomap-dev  # bench_screen_fcl only: the screen beside FCL (docs/twin.md)
   # --- whirl study on a Slurm cluster: the cli.study_slurm test's single-node Slurm (docs/cluster.md)
-  slurm-wlm munge
+  slurm-wlm munge iproute2 procps  # iproute2: ss (slurm-start.sh finds free ports); procps: pgrep (the test)
   # --- end
 )
 

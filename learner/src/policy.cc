@@ -1,5 +1,7 @@
 #include "whirl/learner/policy.h"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -25,6 +27,21 @@ using RowMajorMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Ei
 // result depend on it. Global to the process (torch has no per-call setting).
 void UseOneThread() {
   if (at::get_num_threads() != 1) at::set_num_threads(1);
+}
+
+// Keeps the fit's buffers in the heap. A CVAE step allocates and frees tensors of a few MB (the
+// first layer's 3,072 x 128 weights, their gradients, Adam's moments); above glibc's mmap
+// threshold each one is mmap'ed and unmapped again, and the pages fault in anew at every step.
+// glibc raises that threshold by itself only after some frees, so a fit took 0.34 s or 2.9 s
+// (10 rows, 200 epochs), and 1.9 s or 12 s on 100 rows, from one run to the next
+// (bench/bench_fit_scaling). Process-wide, set once before the first fit; results are unchanged.
+void KeepBuffersInTheHeap() {
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 256 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+    return true;
+  }();
+  (void)done;
 }
 
 // torch's CPU generator (mt19937) keeps only the low 32 bits of a seed; fold all 64 bits in
@@ -283,6 +300,7 @@ template <typename Loss>
 double Train(const std::vector<torch::Tensor>& parameters, std::int64_t n, const CvaeOptions& options,
              std::uint64_t seed, const Loss& loss) {
   UseOneThread();
+  KeepBuffersInTheHeap();
   at::Generator generator = MakeGenerator(seed);
   Adam adam(parameters, options.learning_rate);
   double epoch_loss = 0.0;

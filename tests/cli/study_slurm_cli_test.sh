@@ -9,10 +9,15 @@
 # record equals the single-machine one. Also: the refusals of bad --cell, --merge and --slurm
 # arguments (a task that is not there, before anything is saved or submitted), and
 # --slurm-script-only submitting nothing.
-# Needs root (slurmd, munged); exits 77 (skipped) otherwise.
+# Needs root (slurmd, munged): run as another user it starts itself again with `sudo -n` when it
+# may, and otherwise exits 77 (skipped, saying why).
 # Usage: study_slurm_cli_test.sh PATH/TO/whirl
 whirl="$1"
-if [ "$(id -u)" -ne 0 ]; then echo "study_slurm_cli_test: SKIPPED: needs root to start slurmd and munged"; exit 77; fi
+if [ "$(id -u)" -ne 0 ]; then
+  if command -v sudo >/dev/null && sudo -n true 2>/dev/null; then exec sudo -n -E bash "$0" "$@"; fi
+  echo "study_slurm_cli_test: SKIPPED: needs root (or sudo without a password) to start slurmd and munged"
+  exit 77
+fi
 . "$(dirname "$0")/common.sh"
 scripts="$(cd "$(dirname "$0")/../../scripts" && pwd)"
 tasks="$(cd "$(dirname "$0")/../../assets/tasks" && pwd)"
