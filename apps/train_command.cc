@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -36,29 +37,67 @@ struct TrainOptions {
   std::string resume;
 };
 
-int RunTrain(const TrainOptions& o) {
-  const auto start = std::chrono::steady_clock::now();
-  fs::path dir, file;
+// The experiment folder and its exp.yaml: --out DIR with --config FILE (DIR holding no experiment
+// yet), or --resume DIR (its own exp.yaml).
+std::pair<fs::path, fs::path> TrainFolderAndFile(const TrainOptions& o) {
   if (!o.resume.empty()) {
     if (!o.config.empty() || !o.out.empty()) {
       throw std::invalid_argument("--resume DIR takes neither --config nor --out: DIR holds both");
     }
-    dir = o.resume;
-    file = dir / "exp.yaml";
-    if (!fs::exists(file)) {
+    const fs::path dir = o.resume;
+    if (!fs::exists(dir / "exp.yaml")) {
       throw std::invalid_argument(dir.string() + ": no exp.yaml: not a folder `whirl train` started");
     }
-  } else {
-    if (o.config.empty() || o.out.empty()) {
-      throw std::invalid_argument("whirl train needs --config exp.yaml and --out DIR, or --resume DIR");
-    }
-    dir = o.out;
-    file = o.config;
-    if (fs::exists(dir / "experiment" / "record.jsonl") || fs::exists(dir / "exp.yaml")) {
-      throw std::invalid_argument(dir.string() + ": holds an experiment already; continue it with --resume " +
-                                  dir.string() + ", or choose another --out");
-    }
+    return {dir, dir / "exp.yaml"};
   }
+  if (o.config.empty() || o.out.empty()) {
+    throw std::invalid_argument("whirl train needs --config exp.yaml and --out DIR, or --resume DIR");
+  }
+  const fs::path dir = o.out;
+  if (fs::exists(dir / "experiment" / "record.jsonl") || fs::exists(dir / "exp.yaml")) {
+    throw std::invalid_argument(dir.string() + ": holds an experiment already; continue it with --resume " +
+                                dir.string() + ", or choose another --out");
+  }
+  return {dir, o.config};
+}
+
+// The simulated kitchen's set-up of the experiment's tasks, calibrated into dir/calibration.
+std::unique_ptr<sim::SimSetup> MakeSetup(const Experiment& e, const fs::path& dir) {
+  sim::SimSetupOptions so;
+  so.calibration_poses = e.calibration_poses;
+  so.calibration_seed = e.calibration_seed;
+  so.demo_seed = e.demo_seed;
+  so.gap.enabled = e.session_gap;
+  // A robot over the link films its own kitchen: the robot's session is the task as loaded.
+  so.gap.robot_session = e.robot.kind != "stretch" && e.robots.empty();
+  return std::make_unique<sim::SimSetup>(e.tasks, dir / "calibration", so, [](const std::string& line) {
+    std::printf("  %s\n", line.c_str());
+    std::fflush(stdout);
+  });
+}
+
+// results.json, learning_curve.png and the table of successes per task and iteration.
+void WriteTrainResults(const std::string& command, const Experiment& e, const learner::WhirlConfig& config,
+                       const sim::SimSetup& setup, const std::vector<learner::SampleRecord>& records,
+                       const fs::path& dir) {
+  const sim::RecordCounts counts = sim::CountRecord(records, config.iterations);
+  Json results = sim::ExperimentResults(command, e.seed, setup, counts, config.iterations, config.encoder);
+  WriteTextFileAtomically(dir / "results.json", results.dump(2) + "\n");
+  DrawLearningCurves(results, {"WHIRL"}, "whirl train: success per iteration", config.iterations,
+                     dir / "learning_curve.png");
+  std::printf("\n%-16s", "task");
+  for (int it = 0; it < config.iterations; ++it) std::printf("  iteration %d", it);
+  std::printf("\n");
+  for (const auto& t : setup.tasks()) {
+    std::printf("%-16s", (t->name + (t->split == sim::TaskSplit::kTest ? " (test)" : "")).c_str());
+    for (const sim::Counts& c : counts.at(t->name)) std::printf("  %5d/%-5d", c.success, c.executed);
+    std::printf("\n");
+  }
+}
+
+int RunTrain(const TrainOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto [dir, file] = TrainFolderAndFile(o);
   // A real kitchen's experiment (a `kitchen:` section): its inputs are files, its robot the link's.
   if (IsLiveExperimentYaml(file)) return RunLiveTrain(file, dir, !o.resume.empty());
   const Experiment e = LoadExperimentYaml(file);
@@ -72,52 +111,26 @@ int RunTrain(const TrainOptions& o) {
     fs::create_directories(dir);
     SaveExperimentYaml(e, dir / "exp.yaml");
   }
-
   std::printf("%s %s: %zu tasks; %d iterations of %d samples (%d per test task); encoder %s\n",
               o.resume.empty() ? "whirl train" : "whirl train --resume", dir.string().c_str(),
               e.tasks.size(), config.iterations, config.samples, config.test_samples,
               learner::Describe(config.encoder).c_str());
   std::fflush(stdout);
-  sim::SimSetupOptions so;
-  so.calibration_poses = e.calibration_poses;
-  so.calibration_seed = e.calibration_seed;
-  so.demo_seed = e.demo_seed;
-  so.gap.enabled = e.session_gap;
-  // A robot over the link films its own kitchen: the robot's session is the task as loaded.
-  so.gap.robot_session = e.robot.kind != "stretch" && e.robots.empty();
-  const sim::SimSetup setup(e.tasks, dir / "calibration", so, [](const std::string& line) {
-    std::printf("  %s\n", line.c_str());
-    std::fflush(stdout);
-  });
-  const TrainRobots robots(e, setup);
-  Progress progress("samples", sim::SamplesPerRun(config, setup));
+  const std::unique_ptr<sim::SimSetup> setup = MakeSetup(e, dir);
+  const TrainRobots robots(e, *setup);
+  Progress progress("samples", sim::SamplesPerRun(config, *setup));
   std::vector<learner::SampleRecord> records;
   try {
-    records = sim::RunExperiment(config, *encoder, setup, dir / "experiment", [&](int done, int) { progress.Update(done); },
-                                 {}, robots.Binding(), robots.pool());
+    records = sim::RunExperiment(config, *encoder, *setup, dir / "experiment",
+                                 [&](int done, int) { progress.Update(done); }, {}, robots.Binding(), robots.pool());
   } catch (const twin::RobotUnavailable& lost) {
     throw std::runtime_error(std::string("the robot is unavailable: ") + lost.what() +
                              "; the sample in flight is recorded as not executed; when the robot is back, "
                              "continue with whirl train --resume " + dir.string());
   }
-
-  const sim::RecordCounts counts = sim::CountRecord(records, config.iterations);
-  Json results = sim::ExperimentResults(o.resume.empty() ? "whirl train --config " + o.config + " --out " + o.out
-                                                    : "whirl train --resume " + o.resume,
-                                   e.seed, setup, counts, config.iterations, config.encoder);
-  WriteTextFileAtomically(dir / "results.json", results.dump(2) + "\n");
-  DrawLearningCurves(results, {"WHIRL"}, "whirl train: success per iteration", config.iterations,
-                     dir / "learning_curve.png");
-  std::printf("\n%-16s", "task");
-  for (int it = 0; it < config.iterations; ++it) std::printf("  iteration %d", it);
-  std::printf("\n");
-  for (const auto& t : setup.tasks()) {
-    std::printf("%-16s", (t->name + (t->split == sim::TaskSplit::kTest ? " (test)" : "")).c_str());
-    for (const sim::Counts& c : counts.at(t->name)) {
-      std::printf("  %5d/%-5d", c.success, c.executed);
-    }
-    std::printf("\n");
-  }
+  WriteTrainResults(o.resume.empty() ? "whirl train --config " + o.config + " --out " + o.out
+                                     : "whirl train --resume " + o.resume,
+                    e, config, *setup, records, dir);
   std::printf("wrote results.json, learning_curve.png and the experiment to %s (%.0f s)\n", dir.string().c_str(),
               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   return 0;

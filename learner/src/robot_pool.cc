@@ -69,13 +69,9 @@ RobotPool::~RobotPool() = default;
 
 bool RobotPool::lost(int r) const { return lost_.at(static_cast<std::size_t>(r)) != 0; }
 
-namespace {
-enum class ProbeResult { kBack, kNoWork, kGaveUp };
-}  // namespace
-
-// Probes lost robot r until it answers, its tasks have nothing queued, the Deal fails, or wait_s
-// has passed. Returns true when it answers.
-bool RobotPool::Probe(DealState& d, int r) {
+// Probes lost robot r until it answers (kBack), its tasks have nothing queued or the Deal fails
+// (kNoWork), or wait_s has passed (kGaveUp).
+RobotPool::ProbeResult RobotPool::Probe(DealState& d, int r) {
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   ProbeResult result = ProbeResult::kGaveUp;
@@ -104,7 +100,6 @@ bool RobotPool::Probe(DealState& d, int r) {
   if (result == ProbeResult::kBack) {
     lost_[r] = 0;
     if (options_.log) options_.log(name + " answers again after " + std::to_string(std::lround(elapsed())) + " s");
-    return true;
   }
   if (result == ProbeResult::kGaveUp) {
     d.gave_up[r] = 1;
@@ -121,7 +116,7 @@ bool RobotPool::Probe(DealState& d, int r) {
     }
   }
   d.changed.notify_all();
-  return false;
+  return result;
 }
 
 void RobotPool::Worker(DealState& d, int r) {
@@ -129,11 +124,16 @@ void RobotPool::Worker(DealState& d, int r) {
   std::unique_lock<std::mutex> lock(d.mutex);
   while (!d.error) {
     if (lost_[r] != 0) {
-      if (!d.Queued(r)) return;
+      if (!d.Queued(r)) {
+        // A job of its tasks under way elsewhere may come back to the queue: wait, don't leave.
+        if (!d.Running(r)) return;
+        d.changed.wait(lock);
+        continue;
+      }
       lock.unlock();
-      const bool back = Probe(d, r);
+      const ProbeResult probed = Probe(d, r);
       lock.lock();
-      if (!back) return;
+      if (probed == ProbeResult::kGaveUp) return;
       continue;
     }
     const int t = d.NextTask(r);
@@ -204,6 +204,13 @@ void RobotPool::Deal(const std::vector<std::string>& tasks, const std::vector<in
   }
   for (std::thread& w : workers) w.join();
   if (d.error) std::rethrow_exception(d.error);
+  // Every worker gone with jobs left (their robots given up one by one): never a silent gap.
+  for (std::size_t t = 0; t < T; ++t) {
+    if (!d.queue[t].empty()) {
+      throw twin::RobotUnavailable("no robot of task '" + tasks[t] + "' is left to run its " +
+                                   std::to_string(d.queue[t].size()) + " samples not yet run");
+    }
+  }
 }
 
 }  // namespace whirl::learner

@@ -151,6 +151,38 @@ TEST(RobotPool, WhenEveryRobotOfATaskStaysLostTheDealStopsNamingTheTask) {
   EXPECT_TRUE(pool.lost(0));
 }
 
+// Robot a is lost at once and stays lost; b takes its job, and is lost on it in turn. a, with
+// nothing queued for a moment, must not leave the deal: the job comes back to the queue, nobody
+// can run it, and the deal stops instead of returning with a job never run.
+TEST(RobotPool, WhenTheLastRobotOfATaskIsLostTooTheDealStops) {
+  ProbedRobot a, b;
+  a.probe_failures = 1000000;
+  RobotPoolOptions o = Fast();
+  o.wait_s = 0.3;
+  RobotPool pool({{"a", &a, nullptr, {"drawer"}}, {"b", &b, nullptr, {"drawer"}}}, o);
+  std::atomic<int> b_jobs{0};
+  std::atomic<bool> done_ok{false};
+  EXPECT_THROW(
+      {
+        pool.Deal({"drawer"}, {2}, [&](int, int, const PooledRobot& r) {
+          if (r.name == "a") throw twin::RobotUnavailable("link lost");
+          if (++b_jobs == 1) {
+            Pause();
+            Pause();
+            return;
+          }
+          b.probe_failures = 1000000;
+          Pause();  // long enough for a's probes to find nothing queued
+          Pause();
+          throw twin::RobotUnavailable("link lost too");
+        });
+        done_ok = true;
+      },
+      twin::RobotUnavailable);
+  EXPECT_FALSE(done_ok.load());
+  EXPECT_EQ(b_jobs.load(), 2);
+}
+
 TEST(RobotPool, AJobsOtherErrorStopsTheDealAfterTheJobsUnderWay) {
   ProbedRobot a, b;
   RobotPool pool({{"a", &a, nullptr, {"drawer"}}, {"b", &b, nullptr, {"door"}}}, Fast());

@@ -64,8 +64,9 @@ class RobotPool {
 
  private:
   struct DealState;
+  enum class ProbeResult { kBack, kNoWork, kGaveUp };
   void Worker(DealState& deal, int r);
-  bool Probe(DealState& deal, int r);
+  ProbeResult Probe(DealState& deal, int r);
 
   std::vector<PooledRobot> robots_;
   RobotPoolOptions options_;
