@@ -95,14 +95,15 @@ void AddLinkArgs(CLI::App* cmd, LinkArgs& args, bool required) {
       ->check(CLI::ExistingDirectory);
 }
 
-std::unique_ptr<link::LinkRobot> ConnectLive(const LinkArgs& args, const twin::RobotModel& model) {
+std::unique_ptr<link::LinkRobot> ConnectLive(const LinkArgs& args, const twin::RobotModel& model,
+                                             const std::string& log_prefix) {
   if (args.connect.rfind("tcp://", 0) != 0) {
     throw std::invalid_argument("--connect " + args.connect + ": not tcp://HOST:PORT");
   }
   link::ClientOptions o;
   o.connect = args.connect;
   o.keys = args.keys;
-  o.log = [](const std::string& line) { Line("link: " + line); };
+  o.log = [log_prefix](const std::string& line) { Line(log_prefix + line); };
   return std::make_unique<link::LinkRobot>(model, o);
 }
 

@@ -22,7 +22,9 @@ void AddLinkArgs(CLI::App* cmd, LinkArgs& args, bool required);
 
 /// Connects (LinkLost when the robot cannot be reached in 10 s; std::invalid_argument when its
 /// joints are not the model's), with the link's lines on stdout.
-std::unique_ptr<link::LinkRobot> ConnectLive(const LinkArgs& args, const twin::RobotModel& model);
+/// Its link's lines are printed after `log_prefix`.
+std::unique_ptr<link::LinkRobot> ConnectLive(const LinkArgs& args, const twin::RobotModel& model,
+                                             const std::string& log_prefix = "link: ");
 
 /// `whirl calibrate capture --connect ... --out DIR`.
 void AddCalibrateCapture(CLI::App& cal, int* exit_code);

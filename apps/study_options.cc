@@ -1,7 +1,5 @@
 #include "study_options.h"
 
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include "whirl/common/file_io.h"
@@ -15,13 +13,6 @@ using OJson = nlohmann::ordered_json;
 
 constexpr const char* kStudyConfigCopy = "study-whirl.yaml";
 
-std::string ReadWholeFile(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw std::invalid_argument(file.string() + ": cannot be read");
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 }  // namespace
 
@@ -71,9 +62,9 @@ StudyOptions SaveStudy(const StudyOptions& o, bool refuse_other) {
   const fs::path out(o.out);
   const fs::path file = out / "study.json";
   const OJson j = StudyJson(o);
-  const std::string config_text = o.config.empty() ? std::string() : ReadWholeFile(o.config);
+  const std::string config_text = o.config.empty() ? std::string() : ReadTextFile(o.config);
   if (refuse_other && fs::exists(file)) {
-    const OJson old = OJson::parse(ReadWholeFile(file));
+    const OJson old = OJson::parse(ReadTextFile(file));
     for (const auto& [key, value] : j.items()) {
       if (old.value(key, OJson()) != value) {
         throw std::invalid_argument(file.string() + ": the study there has another '" + key + "' (" +
@@ -81,7 +72,7 @@ StudyOptions SaveStudy(const StudyOptions& o, bool refuse_other) {
                                     "): give its options again, or another --out");
       }
     }
-    if (!o.config.empty() && ReadWholeFile(out / kStudyConfigCopy) != config_text) {
+    if (!o.config.empty() && ReadTextFile(out / kStudyConfigCopy) != config_text) {
       throw std::invalid_argument((out / kStudyConfigCopy).string() + ": the study there has another config than " +
                                   o.config);
     }
@@ -99,7 +90,7 @@ StudyOptions LoadStudy(const fs::path& dir) {
   }
   OJson j;
   try {
-    j = OJson::parse(ReadWholeFile(file));
+    j = OJson::parse(ReadTextFile(file));
   } catch (const OJson::exception& e) {
     throw std::invalid_argument(file.string() + ": not JSON: " + e.what());
   }

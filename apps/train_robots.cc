@@ -4,22 +4,14 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "live_commands.h"
+
 namespace whirl::apps {
 namespace {
 
 void Print(const std::string& line) {
   std::printf("  %s\n", line.c_str());
   std::fflush(stdout);
-}
-
-std::unique_ptr<link::LinkRobot> Connect(const std::string& connect, const std::filesystem::path& keys,
-                                         const twin::RobotModel& model, bool several) {
-  link::ClientOptions o;
-  o.connect = connect;
-  o.keys = keys;
-  const std::string prefix = several ? "link " + connect + ": " : "link: ";
-  o.log = [prefix](const std::string& line) { Print(prefix + line); };
-  return std::make_unique<link::LinkRobot>(model, o);
 }
 
 // A simulated robot on the other end stands in one task's kitchen (its hello names the task):
@@ -42,7 +34,7 @@ TrainRobots::TrainRobots(const Experiment& e, const sim::SimSetup& setup) {
   if (!e.robots.empty()) {
     std::vector<learner::PooledRobot> pooled;
     for (const ServingRobot& s : e.robots) {
-      robots_.push_back(Connect(s.connect, s.keys, setup.robot(), true));
+      robots_.push_back(ConnectLive({s.connect, s.keys.string()}, setup.robot(), "link " + s.connect + ": "));
       CheckKitchen(*robots_.back(), s.connect, s.tasks);
       tasks_.push_back(s.tasks);
       pooled.push_back({s.connect, robots_.back().get(), robots_.back().get(), s.tasks});
@@ -54,7 +46,7 @@ TrainRobots::TrainRobots(const Experiment& e, const sim::SimSetup& setup) {
   } else if (e.robot.kind == "stretch") {
     std::vector<std::string> all;
     for (const auto& t : setup.tasks()) all.push_back(t->name);
-    robots_.push_back(Connect(e.robot.connect, e.robot.keys, setup.robot(), false));
+    robots_.push_back(ConnectLive({e.robot.connect, e.robot.keys.string()}, setup.robot()));
     CheckKitchen(*robots_.back(), e.robot.connect, all);
     tasks_.push_back(all);
   }

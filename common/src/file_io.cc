@@ -2,10 +2,17 @@
 
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <stdexcept>
 #include <system_error>
 
 namespace whirl {
+
+std::string ReadTextFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument(path.string() + ": cannot be read");
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
 
 void WriteTextFileAtomically(const std::filesystem::path& path, const std::string& text) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());

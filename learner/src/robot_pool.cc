@@ -6,6 +6,7 @@
 #include <deque>
 #include <exception>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -147,14 +148,13 @@ void RobotPool::Worker(DealState& d, int r) {
     ++d.in_flight[t];
     lock.unlock();
     std::exception_ptr failure;
-    std::string lost_why;
+    std::optional<std::string> lost_why;
     try {
       d.run(t, job, robot);
     } catch (const twin::StartPostureRejected&) {
       failure = std::current_exception();
     } catch (const twin::RobotUnavailable& e) {
       lost_why = e.what();
-      if (lost_why.empty()) lost_why = "unavailable";
     } catch (...) {
       failure = std::current_exception();
     }
@@ -162,12 +162,12 @@ void RobotPool::Worker(DealState& d, int r) {
     --d.in_flight[t];
     if (failure) {
       d.Fail(failure);
-    } else if (!lost_why.empty()) {
+    } else if (lost_why) {
       d.queue[t].push_front(job);  // dealt again, first of its task
       lost_[r] = 1;
       if (options_.log) {
         options_.log("robot " + robot.name + " lost during task '" + d.tasks[t] + "' sample " +
-                     std::to_string(job) + " (" + lost_why + "): the sample is dealt again; its tasks wait, the others go on");
+                     std::to_string(job) + " (" + *lost_why + "): the sample is dealt again; its tasks wait, the others go on");
       }
     }
     d.changed.notify_all();

@@ -249,9 +249,9 @@ struct Whirl::Run {
   std::mutex mutex;
 };
 
-void Whirl::ScreenAndExecute(Run& run, const WhirlTask& task, twin::Robot& robot,
-                             const twin::SuccessJudge* judge, std::uint64_t augment_seed,
+void Whirl::ScreenAndExecute(Run& run, int k, twin::Robot& robot, const twin::SuccessJudge* judge,
                              std::uint64_t seed, SampleRecord& r) const {
+  const WhirlTask& task = run.tasks[k];
   // The start is where the robot says it is (a robot that does not report: the task's). A person
   // at the robot may skip the sample before it is drawn into a trajectory.
   Eigen::VectorXd q_start;
@@ -307,18 +307,20 @@ void Whirl::ScreenAndExecute(Run& run, const WhirlTask& task, twin::Robot& robot
   // comparing the samples' costs, so each must be measured through the same views. (Seeded per
   // sample, the crops and flips moved the cost more than a drawer's opening did:
   // docs/learner.md, "The cost's augmentations".)
-  const std::size_t k = static_cast<std::size_t>(&task - run.tasks.data());
-  r.cost = EncodedVideoCost(encoder_, run.human[k], frames, config_.augment, augment_seed);
+  r.cost = EncodedVideoCost(encoder_, run.human[k], frames, config_.augment, run.augment_seed[k]);
   r.change = ChangeScore(encoder_, change_frames);
   r.stopped = video.stopped;
   r.stop_reason = video.stop_reason;
   if (judge != nullptr) r.success = judge->LastSuccess();
 }
 
+int Whirl::SamplesOf(const WhirlTask& task) const {
+  return task.evaluate_only ? config_.test_samples : config_.samples;
+}
+
 std::optional<Whirl::Executed> Whirl::RunSample(Run& run, int it, int k, int m, twin::Robot& robot,
                                                 const twin::SuccessJudge* judge) const {
   const WhirlTask& task = run.tasks[k];
-  const int M = task.evaluate_only ? config_.test_samples : config_.samples;
   std::optional<Executed> out;
   for (int attempt = 0; attempt < config_.max_attempts && !out; ++attempt) {
     const std::uint64_t seed = DeriveSeed(config_.seed, {static_cast<std::uint64_t>(it), static_cast<std::uint64_t>(k),
@@ -333,7 +335,7 @@ std::optional<Whirl::Executed> Whirl::RunSample(Run& run, int it, int k, int m, 
     } else {
       lock.unlock();
       try {
-        ScreenAndExecute(run, task, robot, judge, run.augment_seed[k], seed, r);
+        ScreenAndExecute(run, k, robot, judge, seed, r);
       } catch (const twin::RobotUnavailable& e) {
         // Recorded as not executed; a resumed run, or the robot that gets the sample next, runs it again.
         r.executed = false;
@@ -349,7 +351,7 @@ std::optional<Whirl::Executed> Whirl::RunSample(Run& run, int it, int k, int m, 
     if (r.executed) out = Executed{draw.delta, r.cost, r.change, m};
   }
   std::lock_guard<std::mutex> lock(run.mutex);
-  if (run.progress) run.progress(it, task.name, m + 1, M);
+  if (run.progress) run.progress(it, task.name, m + 1, SamplesOf(task));
   return out;
 }
 
@@ -359,7 +361,7 @@ std::vector<std::vector<Whirl::Executed>> Whirl::RunIteration(Run& run, int it, 
   std::vector<std::vector<std::optional<Executed>>> slots(K);
   std::vector<std::string> names(K);
   for (std::size_t k = 0; k < K; ++k) {
-    jobs[k] = run.tasks[k].evaluate_only ? config_.test_samples : config_.samples;
+    jobs[k] = SamplesOf(run.tasks[k]);
     slots[k].resize(jobs[k]);
     names[k] = run.tasks[k].name;
   }

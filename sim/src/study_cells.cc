@@ -3,7 +3,7 @@
 #include <chrono>
 #include <ctime>
 #include <fstream>
-#include <sstream>
+#include <optional>
 #include <stdexcept>
 
 #include "whirl/common/file_io.h"
@@ -90,15 +90,21 @@ void AddMethod(const Json& j, const std::string& method, StudySeedResult& r) {
 }
 
 Json ReadJson(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file.string() + ": cannot be read");
-  std::stringstream text;
-  text << in.rdbuf();
+  const std::string text = ReadTextFile(file);
   try {
-    return Json::parse(text.str());
+    return Json::parse(text);
   } catch (const std::exception& e) {
     throw std::runtime_error(file.string() + ": not JSON: " + e.what());
   }
+}
+
+// The cell's cell.json when the cell is done: there, and written for `study`.
+std::optional<Json> DoneCell(const fs::path& out, const StudyCellId& cell, const Json& study) {
+  const fs::path file = CellFile(out, cell);
+  if (!fs::exists(file)) return std::nullopt;
+  Json j = ReadJson(file);
+  if (j.value("study", Json()) != study) return std::nullopt;
+  return j;
 }
 
 // The experiments a cell resumes: each type's folder that holds a record, and its samples.
@@ -151,16 +157,19 @@ StudySeedResult RunStudyCell(const StudyCellId& cell, const std::vector<fs::path
 std::vector<int> MissingCells(const fs::path& out, const std::vector<StudyCellId>& cells, const Json& study) {
   std::vector<int> missing;
   for (std::size_t i = 0; i < cells.size(); ++i) {
-    const fs::path file = CellFile(out, cells[i]);
-    if (!fs::exists(file) || ReadJson(file).value("study", Json()) != study) {
-      missing.push_back(static_cast<int>(i));
-    }
+    if (!DoneCell(out, cells[i], study)) missing.push_back(static_cast<int>(i));
   }
   return missing;
 }
 
 MergedCells MergeStudyCells(const fs::path& out, const std::vector<StudyCellId>& cells, const Json& study) {
-  const std::vector<int> missing = MissingCells(out, cells, study);
+  std::vector<Json> done;  // each cell.json read once
+  std::vector<int> missing;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    std::optional<Json> j = DoneCell(out, cells[i], study);
+    if (!j) missing.push_back(static_cast<int>(i));
+    else done.push_back(std::move(*j));
+  }
   if (!missing.empty()) {
     std::string names;
     for (int i : missing) names += (names.empty() ? "" : ", ") + DescribeCell(cells[i], i);
@@ -171,7 +180,7 @@ MergedCells MergeStudyCells(const fs::path& out, const std::vector<StudyCellId>&
   MergedCells merged;
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const fs::path file = CellFile(out, cells[i]);
-    const Json j = ReadJson(file);
+    const Json& j = done[i];
     if (merged.seeds.empty() || merged.seeds.back().seed != cells[i].seed) {
       merged.seeds.emplace_back();
       merged.seeds.back().seed = cells[i].seed;

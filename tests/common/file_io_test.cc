@@ -51,5 +51,20 @@ TEST(WriteFolderWhole, AnExistingFolderIsNeverOverwritten) {
   fs::remove_all(dir);
 }
 
+TEST(ReadTextFile, GivesBackWhatWasWrittenAndNamesAFileItCannotRead) {
+  const fs::path dir = whirl::testing::UniqueTempPath("read_text_file");
+  fs::remove_all(dir);
+  const std::string bytes = std::string("line 1\nline 2\r\n") + '\0' + "after a zero byte";
+  WriteTextFileAtomically(dir / "f.txt", bytes);
+  EXPECT_EQ(ReadTextFile(dir / "f.txt"), bytes);
+  try {
+    ReadTextFile(dir / "missing.txt");
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "missing.txt").string() + ": cannot be read");
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace whirl

@@ -1,11 +1,14 @@
 #pragma once
-/// @file Writing files so that a crash never leaves half of one.
+/// @file Reading a whole file, and writing files so that a crash never leaves half of one.
 
 #include <filesystem>
 #include <functional>
 #include <string>
 
 namespace whirl {
+
+/// The whole of `path`'s bytes. Throws std::invalid_argument naming `path` when it cannot be read.
+std::string ReadTextFile(const std::filesystem::path& path);
 
 /// Writes `text` to `path` through a temporary next to it (`path`.tmp) and a rename, creating the
 /// parent folders: a reader sees the old file or the whole new one, never a part. Throws

@@ -180,10 +180,12 @@ class Whirl {
   // several threads at once (Run's mutex guards the store, the draws and the screen).
   std::optional<Executed> RunSample(Run& run, int it, int k, int m, twin::Robot& robot,
                                     const twin::SuccessJudge* judge) const;
-  // Screens the record's Ψ and, when it passes, executes it on `robot` and scores its video:
-  // fills r's verdict, cost, change and outcome.
-  void ScreenAndExecute(Run& run, const WhirlTask& task, twin::Robot& robot, const twin::SuccessJudge* judge,
-                        std::uint64_t augment_seed, std::uint64_t seed, SampleRecord& r) const;
+  // Screens the record's Ψ and, when it passes, executes it on `robot` and scores its video
+  // against task k's: fills r's verdict, cost, change and outcome.
+  void ScreenAndExecute(Run& run, int k, twin::Robot& robot, const twin::SuccessJudge* judge,
+                        std::uint64_t seed, SampleRecord& r) const;
+  // M for a training task, test_samples for one only evaluated.
+  int SamplesOf(const WhirlTask& task) const;
   // The policies of iteration `it`'s checkpoint, when the store holds one (a resumed run).
   bool LoadCheckpoint(int it);
   // Fits π and π_exp (or behaviour cloning's regressor) to the iteration's executed samples and
